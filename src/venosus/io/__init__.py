@@ -1,0 +1,1 @@
+"""Input and output: strict schemas, YAML/CSV readers, result writers."""

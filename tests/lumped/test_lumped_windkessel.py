@@ -9,7 +9,7 @@ import pytest
 
 from lumped_analytic import fourier_coefficient, observed_orders, run_errors
 from venosus.errors import InputError
-from venosus.lumped import Windkessel3, dp_dq, simulate, step
+from venosus.lumped import Windkessel3, Windkessel3State, dp_dq, simulate, step
 
 R1, R2, C, P0 = 2e7, 1e8, 2e-9, 190.0
 TAU = R2 * C
@@ -117,3 +117,25 @@ def test_backward_euler_impedance_converges_to_eq_9_64(harmonic):
         errs.append(abs(z - WK.input_impedance(w)) / abs(WK.input_impedance(w)))
     assert errs[-1] < 0.02
     assert np.all(np.abs(observed_orders(errs) - 1.0) < 0.15), errs
+
+
+def test_backward_euler_matches_eq_9_63_riemann_form():
+    """The 1D terminal WK (Eq. 9.63, Riemann increments with Eqs. 9.27-9.28) is the same backward-Euler
+    step: for a steady reference state, the (p, q) it implies is what ``step`` returns for that q."""
+    rng = np.random.default_rng(4)
+    dt, tau = 1e-3, TAU
+    q_ref = 1e-6
+    p_ref = WK.steady_pressure(q_ref)
+    for _ in range(10):
+        z1, z2 = 3e7 * (1 + rng.random()), 3e7 * (1 + rng.random())
+        w1n, w2n, w1 = 1e-7 * rng.standard_normal(3)
+        dp0 = 50.0 * rng.standard_normal()
+        a1 = -(tau / dt + 1) * (R1 - z1) - R2
+        a2 = (tau / dt + 1) * (R1 + z2) + R2
+        b1 = tau / dt * (R1 - z1)
+        b2 = tau / dt * (R1 + z2)
+        w2 = (b2 * w2n + a1 * w1 + b1 * w1n - dp0) / a2
+        p_n, q_n = p_ref + z1 * w1n - z2 * w2n, q_ref + w1n + w2n
+        p_new, q_new = p_ref + z1 * w1 - z2 * w2, q_ref + w1 + w2
+        s = Windkessel3State(p=p_n, q=q_n, r1=R1, p_out=P0)
+        assert step(WK, s, q_new, dt, P0 + dp0).p == pytest.approx(p_new, rel=1e-12)

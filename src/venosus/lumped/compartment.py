@@ -30,6 +30,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from venosus.lumped.schemes import BACKWARD_EULER, check_value
 
 
@@ -67,7 +69,6 @@ class UVCompartment:
 
     def input_impedance(self, omega):
         """``p_hat / q_hat = -(Zc + 1 / (j w C))`` for ``q`` counted out of the compartment (w != 0)."""
-        import numpy as np
         w = np.asarray(omega, dtype=float)
         z = -(self.Zc + 1.0 / (1j * w * self.C))
         return complex(z) if np.ndim(z) == 0 else z

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from venosus.lumped.schemes import check_value
 
 
@@ -42,7 +44,6 @@ class Resistance:
 
     def input_impedance(self, omega):
         """Input impedance: ``R`` at every angular frequency (complex, broadcast to ``omega``)."""
-        import numpy as np
         return np.full(np.shape(omega), complex(self.R)) if np.ndim(omega) else complex(self.R)
 
     def steady_state(self, q: float = 0.0, p_out: float | None = None) -> ResistanceState:

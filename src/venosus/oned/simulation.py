@@ -1,0 +1,241 @@
+"""Running a 1D network: state, probes, periodic runs and the stability watch.
+
+:class:`Simulation` owns the state of one network and advances it with the compiled loop of
+:mod:`venosus.oned.stepper`. It samples the probes on a uniform output grid (at most 1 ms apart) and
+hands each row to an optional writer as it goes, so a run that stops on an error keeps what it had
+computed. A run is either to ``t_end`` or for ``cycles`` periods; periodic runs report the
+cycle-to-cycle change of probe pressure and stop early once it is below ``tolerance``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from venosus.errors import ConvergenceError, InputError, StabilityError
+from venosus.oned import stepper
+from venosus.oned.assembly import assemble
+from venosus.oned.junctions import JUNCTION_MAXIT, JUNCTION_TOL
+from venosus.oned.kernels import area_from_pressure, update_pressure
+from venosus.oned.network import Network, SolverOptions
+
+
+@dataclass
+class RunResult:
+    """Probe histories (SI) and the run summary."""
+
+    t: np.ndarray
+    probes: dict[str, dict[str, np.ndarray]]
+    summary: dict = field(default_factory=dict)
+
+
+class Simulation:
+    """The state of one network and the means to advance it."""
+
+    def __init__(self, net: Network, options: SolverOptions | None = None):
+        self.net = net
+        self.options = options or SolverOptions()
+        self.a = assemble(net)
+        a = self.a
+        n = int(a.off[-1])
+        self.A = a.A0.copy()
+        self.q = np.zeros(n)
+        self.p = np.zeros(n)
+        self.dpdA = np.zeros(n)
+        self._scratch = [np.zeros(n) for _ in range(6)]
+        self._update_pressure()
+        if self.options.initial_pressure is not None:
+            self._set_uniform_pressure(self.options.initial_pressure)
+        for b in range(len(a.bc_kind)):  # boundary states consistent with the initial state
+            i = a.off[a.bc_vessel[b]] if a.bc_side[b] == 0 else a.off[a.bc_vessel[b] + 1] - 1
+            a.bc_state[b, 0] = self.q[i] if a.bc_side[b] == 0 else -self.q[i]
+            a.bc_state[b, 1] = self.p[i]
+            a.bc_state[b, 2] = stepper.signal_value(a.bc_sig_kind[b], a.sig_data, a.bc_sig_off[b], 0.0)
+        self.t = 0.0
+        self.info = np.zeros(6, dtype=np.int64)
+        self.fval = np.array([0.0, 0.0, np.inf, 0.0, 0.0])
+        self._probe_nodes = self._locate_probes()
+
+    # -- set-up ------------------------------------------------------------------------------------
+    def _update_pressure(self) -> None:
+        a = self.a
+        for v in range(len(a.dz)):
+            update_pressure(a.laws[v], a.par, a.tab, self.A, self.p, self.dpdA, a.off[v], a.off[v + 1])
+
+    def _set_uniform_pressure(self, p0: float) -> None:
+        a = self.a
+        for v, vessel in enumerate(self.net.vessels):
+            for i in range(a.off[v], a.off[v + 1]):
+                A = area_from_pressure(a.laws[v], a.par, i, a.tab, p0, self.A[i])
+                if not A > 0:
+                    raise InputError(f"{self.net.source}: solver.initial_pressure: {p0:g} Pa has no "
+                                     f"positive area on vessel '{vessel.name}' (its wall law)")
+                self.A[i] = A
+        self._update_pressure()
+
+    def _locate_probes(self):
+        idx = self.net.vessel_index()
+        out = {}
+        for probe in self.net.probes:
+            v = idx[probe.vessel]
+            n = self.net.vessels[v].nodes
+            x = probe.fraction * (n - 1)
+            j = min(int(math.floor(x)), n - 2)
+            out[probe.name] = (self.a.off[v] + j, x - j)
+        return out
+
+    @property
+    def nodes(self) -> int:
+        return int(self.a.off[-1])
+
+    # -- state queries -------------------------------------------------------------------------------
+    def sample(self) -> dict[str, tuple[float, float, float]]:
+        """(p, q, A) at every probe, linearly interpolated between the two nearest nodes."""
+        out = {}
+        for name, (i, w) in self._probe_nodes.items():
+            out[name] = tuple((1 - w) * arr[i] + w * arr[i + 1] for arr in (self.p, self.q, self.A))
+        return out
+
+    def stored_volume(self) -> float:
+        a = self.a
+        return float(sum(a.dz[v] * (self.A[a.off[v]:a.off[v + 1]].sum()
+                                    - 0.5 * (self.A[a.off[v]] + self.A[a.off[v + 1] - 1]))
+                         for v in range(len(a.dz))))
+
+    def vessel_state(self, name: str) -> dict[str, np.ndarray]:
+        v = self.net.vessel_index()[name]
+        s = slice(self.a.off[v], self.a.off[v + 1])
+        return {"z": self.net.vessels[v].z(), "A": self.A[s].copy(), "q": self.q[s].copy(),
+                "p": self.p[s].copy()}
+
+    # -- time stepping -------------------------------------------------------------------------------
+    def advance(self, t_stop: float = math.inf, max_steps: int = 2 ** 62) -> None:
+        """Advance to ``t_stop`` (exactly) or by ``max_steps`` steps; raise on instability."""
+        a, o = self.a, self.options
+        Ah, qh, ph, dpdAh, A1, q1 = self._scratch
+        self.t = stepper.advance(
+            a.off, a.dz, a.laws, a.par, a.tab, self.A, self.q, self.p, self.dpdA, Ah, qh, ph, dpdAh,
+            A1, q1, a.bc_kind, a.bc_vessel, a.bc_side, a.bc_par, a.bc_state, a.bc_sig_kind,
+            a.bc_sig_off, a.sig_data, a.bc_vol, a.j_off, a.j_vessel, a.j_side, self.net.blood.density,
+            a.deltas, a.frics, o.cfl, o.dt or 0.0, self.t, t_stop, max_steps, self.info, self.fval)
+        if self.info[0] != stepper.OK:
+            self._raise()
+
+    def _raise(self) -> None:
+        code, v, node, k = (int(x) for x in self.info[:4])
+        t, val = self.fval[0], self.fval[1]
+        name = self.net.vessels[v].name if code in (stepper.NAN_OR_AREA, stepper.SUPERSONIC,
+                                                     stepper.INVERSION) else ""
+        self.info[0] = stepper.OK
+        if code == stepper.JUNCTION:
+            ends = ", ".join(map(str, self.net.junctions[k]))
+            raise ConvergenceError(f"junction {k} [{ends}]: Newton did not converge at t = {t:.6g} s "
+                                   f"(scaled residual {val:.3g} > {JUNCTION_TOL:g} after at most "
+                                   f"{JUNCTION_MAXIT} safeguarded iterations)", residual=val)
+        if code == stepper.CFL:
+            raise StabilityError(f"CFL number {val:.3g} > 1 at t = {t:.6g} s with the fixed time step "
+                                 f"dt = {self.options.dt:g} s: reduce solver.dt or drop it to use solver.cfl")
+        if code == stepper.SUPERSONIC:
+            raise StabilityError(f"vessel '{name}', node {node}: flow became supercritical "
+                                 f"(|v| >= wave speed) at t = {t:.6g} s")
+        if code == stepper.INVERSION:
+            raise StabilityError(f"vessel '{name}', node {node}: pressure {val:.6g} Pa at t = {t:.6g} s "
+                                 f"has no positive area under the wall law")
+        raise StabilityError(f"vessel '{name}', node {node}: non-positive area or NaN "
+                             f"(A = {val:.6g}) at t = {t:.6g} s: the run became unstable")
+
+    def run(self, t_end: float | None = None, cycles: int | None = None, writer=None,
+            progress=None) -> RunResult:
+        """Run to ``t_end`` or for ``cycles`` periods (defaults from the solver options)."""
+        o = self.options
+        cycles = cycles if cycles is not None else (o.cycles if t_end is None else None)
+        t_end = t_end if t_end is not None else (o.t_end if cycles is None else None)
+        period = o.period or self.signal_period()
+        if cycles is not None:
+            if period is None:
+                raise InputError(f"{self.net.source}: solver.period: a periodic run needs the period "
+                                 f"(give solver.period, or use a periodic inflow table)")
+            t_end = self.t + cycles * period
+            n_cycle = max(1, round(period / o.output_interval))
+            dt_out = period / n_cycle
+        elif t_end is None:
+            raise InputError(f"{self.net.source}: solver: give t_end or cycles")
+        else:
+            n_cycle = None
+            dt_out = min(o.output_interval, (t_end - self.t) / 10)
+        n_out = max(1, round((t_end - self.t) / dt_out))
+        times = self.t + dt_out * np.arange(n_out + 1)
+        times[-1] = t_end
+        names = list(self._probe_nodes)
+        rows = np.full((n_out + 1, 3 * len(names)), np.nan)
+        vol0 = self.stored_volume()
+        vol_b0 = self.a.bc_vol.copy()
+        steps0 = int(self.info[4])
+        changes, converged, done_cycles = [], None, 0
+        wall0 = time.perf_counter()
+
+        def record(k):
+            s = self.sample()
+            rows[k] = [x for n in names for x in s[n]]
+            if writer is not None:
+                writer.row(times[k], rows[k])
+
+        record(0)
+        last = n_out
+        try:
+            for k in range(1, n_out + 1):
+                self.advance(times[k])
+                record(k)
+                if progress is not None:
+                    progress(k / n_out)
+                if n_cycle and k % n_cycle == 0:
+                    done_cycles = k // n_cycle
+                    if done_cycles >= 2 and names:
+                        pa = rows[k - n_cycle + 1:k + 1, 0::3]
+                        pb = rows[k - 2 * n_cycle + 1:k - n_cycle + 1, 0::3]
+                        changes.append(float(np.max(np.abs(pa - pb))))
+                        converged = bool(o.tolerance is not None and changes[-1] < o.tolerance)
+                        if converged:
+                            last = k
+                            break
+        finally:
+            if writer is not None:
+                writer.flush()
+        if n_cycle and converged is None and o.tolerance is not None:
+            converged = False
+        wall = time.perf_counter() - wall0
+        steps = int(self.info[4]) - steps0
+        dv = self.a.bc_vol - vol_b0
+        t_out = times[:last + 1]
+        res = RunResult(t_out, {n: {"p": rows[:last + 1, 3 * j], "q": rows[:last + 1, 3 * j + 1],
+                                    "A": rows[:last + 1, 3 * j + 2]} for j, n in enumerate(names)})
+        stored = self.stored_volume() - vol0
+        net_in = float(dv[:, 0].sum())
+        res.summary = {
+            "t_end": float(t_out[-1]), "steps": steps,
+            "dt": float((t_out[-1] - t_out[0]) / max(steps, 1)),
+            "dt_min": float(self.fval[2]), "dt_max": float(self.fval[3]),
+            "nodes": self.nodes, "vessels": len(self.net.vessels),
+            "wall_time_s": wall, "node_updates_per_s": steps * self.nodes / wall if wall > 0 else None,
+            "volume_in_m3": float(dv[:, 1].sum()), "volume_out_m3": float(dv[:, 2].sum()),
+            "net_volume_in_m3": net_in, "stored_volume_change_m3": stored,
+            "mass_error_relative": (net_in - stored) / max(float(dv[:, 1].sum()), 1e-300),
+            "cycles": done_cycles if n_cycle else None, "period_s": period if n_cycle else None,
+            "cycle_change_Pa": changes, "converged": converged,
+            "junction_newton_max_iterations": int(self.info[5]),
+            "junction_residual_max": float(self.fval[4]),
+        }
+        return res
+
+    def signal_period(self) -> float | None:
+        """The period of the first periodic boundary signal, if any."""
+        for _, spec in self.net.boundaries:
+            for attr in ("signal", "p0"):
+                period = getattr(getattr(spec, attr, None), "period", None)
+                if period:
+                    return float(period)
+        return None
+

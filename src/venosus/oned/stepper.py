@@ -1,0 +1,219 @@
+"""The compiled time loop of a 1D network: every step is three verbs, *predict-correct* the interior
+(MacCormack, Eqs. 9.36-9.37), *apply* the boundary conditions (Sec. 9.2.6) and *connect* the junctions
+(Eqs. 9.65-9.66). The whole network lives in flat arrays (vessel ``v`` owns nodes
+``off[v]..off[v+1]-1``) so that one call advances many steps without returning to Python.
+
+:func:`advance` stops at ``t_stop`` exactly (the last step is shortened), or at the first problem:
+``info[0]`` is then a status code (:data:`NAN_OR_AREA`, :data:`JUNCTION`, :data:`CFL`,
+:data:`SUPERSONIC`, :data:`INVERSION`) with the vessel, node or junction in ``info[1:4]``; the state
+arrays then still hold the last good step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from venosus.oned.boundaries import commit_state, incoming_increment
+from venosus.oned.junctions import solve_junction
+from venosus.oned.kernels import (accept_vessel, area_from_pressure, characteristics,
+                                  maccormack_interior, max_speed_over_dz, outgoing_increment)
+from venosus.oned.signals import CONSTANT, FOURIER, GAUSSIAN
+
+OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC, INVERSION = 0, 1, 2, 3, 4, 5
+
+
+@njit(cache=True)
+def signal_value(kind, data, off, t):
+    """Evaluate an encoded signal (see :mod:`venosus.oned.signals`) at time t."""
+    if kind == CONSTANT:
+        return data[off]
+    if kind == GAUSSIAN:
+        z = (t - data[off + 1]) / data[off + 2]
+        return data[off] * math.exp(-0.5 * z * z)
+    if kind == FOURIER:
+        period, mean, n = data[off], data[off + 1], int(data[off + 2])
+        w = 2.0 * math.pi / period
+        out = mean
+        for k in range(n):
+            out += data[off + 3 + k] * math.cos((k + 1) * w * t)
+            out += data[off + 3 + n + k] * math.sin((k + 1) * w * t)
+        return out
+    period, n = data[off], int(data[off + 1])
+    ts = off + 2
+    vs = off + 2 + n
+    t0 = data[ts]
+    tau = t0 + ((t - t0) % period)
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if data[ts + mid] <= tau:
+            lo = mid
+        else:
+            hi = mid
+    w = (tau - data[ts + lo]) / (data[ts + hi] - data[ts + lo])
+    return data[vs + lo] + w * (data[vs + hi] - data[vs + lo])
+
+
+@njit(cache=True)
+def _end(off, v, side):
+    if side == 0:
+        return off[v], off[v] + 1
+    return off[v + 1] - 1, off[v + 1] - 2
+
+
+@njit(cache=True)
+def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
+            bc_kind, bc_vessel, bc_side, bc_par, bc_state, bc_sig_kind, bc_sig_off, sig_data, bc_vol,
+            j_off, j_vessel, j_side, rho, deltas, frics, cfl, dt_fixed, t, t_stop, max_steps,
+            info, fval):
+    """Advance the network from t to t_stop (see the module docstring). Returns the new time."""
+    nv = len(dz)
+    nb = len(bc_kind)
+    nj = len(j_off) - 1
+    mmax = 1
+    for k in range(nj):
+        mmax = max(mmax, j_off[k + 1] - j_off[k])
+    work = np.empty((4, 2 * mmax))
+    xj = np.empty(2 * mmax)
+    lk = np.empty((mmax, 2))
+    dwj = np.empty(mmax)
+    cA = np.empty(mmax)
+    nodes = np.empty(mmax, dtype=np.int64)
+    signs = np.empty(mmax)
+    jl = np.empty(mmax, dtype=np.int64)
+    steps = 0
+    rate = 0.0
+    for v in range(nv):
+        rate = max(rate, max_speed_over_dz(laws[v], par, tab, A, q, dpdA, off[v], off[v + 1],
+                                           dz[v], rho, deltas[v]))
+    while t < t_stop and steps < max_steps:
+        # -- time step from the CFL condition (or check a fixed one) --------------------------------
+        if dt_fixed > 0.0:
+            dt = dt_fixed
+            if dt * rate > 1.0:
+                info[0] = CFL
+                fval[0] = t
+                fval[1] = dt * rate
+                return t
+        else:
+            dt = cfl / rate
+        if t + dt >= t_stop - 1e-12 * dt:
+            dt = t_stop - t
+        t_new = t + dt
+        fval[2] = min(fval[2], dt)
+        fval[3] = max(fval[3], dt)
+        # -- predict-correct the interior -------------------------------------------------------------
+        for v in range(nv):
+            maccormack_interior(laws[v], par, tab, off[v], off[v + 1], dt, dz[v], rho, deltas[v],
+                                frics[v], A, q, p, Ah, qh, ph, dpdAh, A1, q1)
+        # -- apply the boundary conditions ------------------------------------------------------------
+        for b in range(nb):
+            v = bc_vessel[b]
+            side = bc_side[b]
+            i, nbr = _end(off, v, side)
+            dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p, dpdA[i],
+                                                            rho, deltas[v], frics[v])
+            if lam2 >= 0.0 or lam1 <= 0.0:
+                info[0] = SUPERSONIC
+                info[1] = v
+                info[2] = i - off[v]
+                fval[0] = t
+                return t
+            g = signal_value(bc_sig_kind[b], sig_data, bc_sig_off[b], t_new)
+            dw_in = incoming_increment(bc_kind[b], side, bc_par[b], bc_state[b], g, dt, p[i], q[i],
+                                       Z1, Z2, dw_out)
+            w1 = dw_in if side == 0 else dw_out
+            w2 = dw_out if side == 0 else dw_in
+            p_new = p[i] + Z1 * w1 - Z2 * w2  # du = R dw, Eq. 9.39
+            q1[i] = q[i] + w1 + w2
+            A1[i] = area_from_pressure(laws[v], par, i, tab, p_new, A[i])
+            if A1[i] <= 0.0:
+                info[0] = INVERSION
+                info[1] = v
+                info[2] = i - off[v]
+                fval[0] = t_new
+                fval[1] = p_new
+                return t
+            sgn = 1.0 if side == 0 else -1.0
+            qin_old = sgn * q[i]
+            qin_new = sgn * q1[i]
+            commit_state(bc_kind[b], bc_par[b], bc_state[b], g, dt, -qin_old, -qin_new)
+            bc_vol[b, 0] += 0.5 * dt * (qin_old + qin_new)
+            bc_vol[b, 1] += 0.5 * dt * (max(qin_old, 0.0) + max(qin_new, 0.0))
+            bc_vol[b, 2] += 0.5 * dt * (max(-qin_old, 0.0) + max(-qin_new, 0.0))
+        # -- connect the junctions --------------------------------------------------------------------
+        for k in range(nj):
+            m = j_off[k + 1] - j_off[k]
+            for j in range(m):
+                v = j_vessel[j_off[k] + j]
+                side = j_side[j_off[k] + j]
+                i, nbr = _end(off, v, side)
+                dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p,
+                                                                dpdA[i], rho, deltas[v], frics[v])
+                nodes[j] = i
+                jl[j] = laws[v]
+                signs[j] = 1.0 if side == 1 else -1.0
+                dwj[j] = dw_out
+                if side == 0:
+                    lk[j, 0] = -1.0 / (Z1 + Z2)
+                    lk[j, 1] = Z1 / (Z1 + Z2)
+                else:
+                    lk[j, 0] = 1.0 / (Z1 + Z2)
+                    lk[j, 1] = Z2 / (Z1 + Z2)
+                cA[j] = math.sqrt(A[i] * A[i] * dpdA[i] / rho)
+                xj[j] = A[i]
+                xj[m + j] = q[i]
+            conv, its, res = solve_junction(m, nodes[:m], signs[:m], jl[:m], par, tab, rho, A, q, p,
+                                            lk, dwj, cA, xj, work)
+            info[5] = max(info[5], its)
+            fval[4] = max(fval[4], res)
+            if not conv:
+                info[0] = JUNCTION
+                info[3] = k
+                fval[0] = t_new
+                fval[1] = res
+                return t
+            for j in range(m):
+                A1[nodes[j]] = xj[j]
+                q1[nodes[j]] = xj[m + j]
+        # -- accept the step (the stability watch) ------------------------------------------------------
+        for v in range(nv):
+            if not (A1[off[v]] > 0.0 and A1[off[v + 1] - 1] > 0.0):
+                bad = off[v] if not A1[off[v]] > 0.0 else off[v + 1] - 1
+                info[0] = NAN_OR_AREA
+                info[1] = v
+                info[2] = bad - off[v]
+                fval[0] = t_new
+                fval[1] = A1[bad]
+                return t
+        rate = 0.0
+        for v in range(nv):
+            r, bad = accept_vessel(laws[v], par, tab, A, q, p, dpdA, A1, q1, off[v], off[v + 1], dz[v],
+                                   rho, deltas[v])
+            if bad >= 0:  # the state is now partly updated: report, the run stops here
+                info[0] = NAN_OR_AREA
+                info[1] = v
+                info[2] = bad - off[v]
+                fval[0] = t_new
+                fval[1] = A1[bad]
+                return t
+            rate = max(rate, r)
+        t = t_new
+        steps += 1
+        info[4] += 1
+    return t
+
+
+@njit(cache=True)
+def characteristic_impedances(A, q, dpdA, rho, delta, nodes):
+    """Z1, Z2 (Eq. 9.17) at the given nodes (for analysis and tests)."""
+    out = np.empty((len(nodes), 2))
+    for k in range(len(nodes)):
+        i = nodes[k]
+        _, _, Z1, Z2 = characteristics(A[i], q[i], dpdA[i], rho, delta)
+        out[k, 0] = Z1
+        out[k, 1] = Z2
+    return out

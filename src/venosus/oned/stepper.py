@@ -58,6 +58,24 @@ def signal_value(kind, data, off, t):
 
 
 @njit(cache=True)
+def conservative_ends(lo, hi, dt, dz, A, q, qh, A1, q1):
+    """Replace the MacCormack flux between each end node and its neighbour by the one that closes
+    the end half-cell's volume balance with the end's own flow (trapezoidal in time).
+
+    The end state comes from the characteristic conditions; the interior from the conservative
+    update. Their volume fluxes differ by O(dt dz): the correction moves that difference into the
+    neighbour node, so that the vessel's volume (trapezoidal rule) changes exactly by the end flows,
+    which junctions balance and boundaries report.
+    """
+    f_half = 0.5 * (q[lo + 1] + qh[lo])
+    f_star = 0.5 * (q[lo] + q1[lo]) - 0.5 * dz * (A1[lo] - A[lo]) / dt
+    A1[lo + 1] += dt / dz * (f_star - f_half)
+    f_half = 0.5 * (q[hi - 1] + qh[hi - 2])
+    f_star = 0.5 * (q[hi - 1] + q1[hi - 1]) + 0.5 * dz * (A1[hi - 1] - A[hi - 1]) / dt
+    A1[hi - 2] -= dt / dz * (f_star - f_half)
+
+
+@njit(cache=True)
 def _end(off, v, side):
     if side == 0:
         return off[v], off[v] + 1
@@ -102,6 +120,8 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             dt = cfl / rate
         if t + dt >= t_stop - 1e-12 * dt:
             dt = t_stop - t
+        elif t + 2.0 * dt > t_stop:  # two equal steps to t_stop rather than a sliver
+            dt = 0.5 * (t_stop - t)
         t_new = t + dt
         fval[2] = min(fval[2], dt)
         fval[3] = max(fval[3], dt)
@@ -179,6 +199,9 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             for j in range(m):
                 A1[nodes[j]] = xj[j]
                 q1[nodes[j]] = xj[m + j]
+        # -- make the end faces conservative --------------------------------------------------------------
+        for v in range(nv):
+            conservative_ends(off[v], off[v + 1], dt, dz[v], A, q, qh, A1, q1)
         # -- accept the step (the stability watch) ------------------------------------------------------
         for v in range(nv):
             if not (A1[off[v]] > 0.0 and A1[off[v + 1] - 1] > 0.0):

@@ -87,10 +87,10 @@ def assemble(net: Network) -> Arrays:
         elif isinstance(spec, bc.Reflection):
             bc_kind[b], bc_par[b, 0] = bc.REFLECTION, spec.gamma
         elif isinstance(spec, bc.ResistanceEnd):
-            bc_kind[b], bc_par[b, 0], signal = bc.RESISTANCE, spec.R, spec.p0
+            bc_kind[b], bc_par[b, 0], signal = bc.RESISTANCE, spec.block.R, spec.p0
         else:
             bc_kind[b], signal = bc.WINDKESSEL, spec.p0
-            bc_par[b, :3] = spec.R1, spec.R2, spec.C
+            bc_par[b, :3] = spec.block.R1, spec.block.R2, spec.block.C
         kind, data = signal.encode()
         bc_sig_kind[b], bc_sig_off[b] = kind, pos
         chunks.append(data)

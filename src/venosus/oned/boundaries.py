@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 from numba import njit
 
+from venosus.lumped import Resistance, Windkessel3
 from venosus.oned.signals import Signal
 
 INFLOW, PRESSURE, REFLECTION, RESISTANCE, WINDKESSEL = 0, 1, 2, 3, 4
@@ -55,19 +56,17 @@ class Reflection:
 
 @dataclass(frozen=True)
 class ResistanceEnd:
-    """Terminal resistance R (Pa s/m^3) to a reservoir at p0(t) (Pa)."""
+    """A :class:`venosus.lumped.Resistance` block to a reservoir at p0(t) (Pa)."""
 
-    R: float
+    block: Resistance
     p0: Signal
 
 
 @dataclass(frozen=True)
 class WindkesselEnd:
-    """Three-element Windkessel R1 + (R2 || C) to a reservoir at p0(t)."""
+    """A :class:`venosus.lumped.Windkessel3` block, R1 + (R2 || C), to a reservoir at p0(t) (Pa)."""
 
-    R1: float
-    R2: float
-    C: float
+    block: Windkessel3
     p0: Signal
 
 

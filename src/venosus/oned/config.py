@@ -15,6 +15,7 @@ import yaml
 
 from venosus.errors import InputError
 from venosus.io.schema import Section
+from venosus.lumped import Resistance, Windkessel3
 from venosus.oned import boundaries as bc
 from venosus.oned.network import SIDES, Blood, End, Network, Probe, SolverOptions, Vessel
 from venosus.oned.signals import Constant, parse_signal, read_table
@@ -192,14 +193,14 @@ def _boundary(s: Section, base: Path) -> bc.Boundary:
         out = bc.Reflection(s.number("reflection", lo=-1.0, hi=1.0))
     elif kind == "resistance":
         r = s.section("resistance")
-        out = bc.ResistanceEnd(r.positive("R", unit="Pa s/m^3"), _p0(r, base))
+        out = bc.ResistanceEnd(Resistance(r.positive("R", unit="Pa s/m^3")), _p0(r, base))
         r.done()
     else:
         w = s.section("windkessel")
         R1 = w.number("R1", lo=0.0, unit="Pa s/m^3")
         R2 = w.positive("R2", unit="Pa s/m^3")
         C = w.positive("C", unit="m^3/Pa")
-        out = bc.WindkesselEnd(R1, R2, C, _p0(w, base))
+        out = bc.WindkesselEnd(Windkessel3(R1, R2, C), _p0(w, base))
         w.done()
     s.done()
     return out

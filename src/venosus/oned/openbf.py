@@ -30,6 +30,7 @@ import numpy as np
 
 from venosus.errors import InputError
 from venosus.io.schema import Section
+from venosus.lumped import Windkessel3
 from venosus.oned import boundaries as bc
 from venosus.oned.network import Blood, End, Network, Probe, SolverOptions, Vessel
 from venosus.oned.signals import Constant, read_table
@@ -143,11 +144,11 @@ def _outlet(g: Section, vessel: Vessel, blood: Blood):
         return bc.Reflection(g.number("Rt", lo=-1.0, hi=1.0))
     C = g.positive("Cc", unit="m^3/Pa")
     if kind == "wk2":
-        return bc.WindkesselEnd(0.0, g.positive("R1", unit="Pa s/m^3"), C, pout)
+        return bc.WindkesselEnd(Windkessel3(0.0, g.positive("R1", unit="Pa s/m^3"), C), pout)
     R1 = g.number("R1", lo=0.0, unit="Pa s/m^3")
     R2 = g.positive("R2", unit="Pa s/m^3")
     if g.boolean("inlet_impedance_matching", False):
         a0 = vessel.reference_area()[-1:]
         zc = float(blood.density * vessel.wall.wave_speed(a0, a0, blood.density)[0] / a0[0])
         R1, R2 = zc, max(R1 + R2 - zc, 0.0)
-    return bc.WindkesselEnd(R1, R2, C, pout)
+    return bc.WindkesselEnd(Windkessel3(R1, R2, C), pout)

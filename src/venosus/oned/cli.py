@@ -1,0 +1,80 @@
+"""``venosus oned``: run or check a 1D network file (native YAML or openBF's format)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from venosus.errors import VenosusError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("oned", help="1D compliant-vessel networks (thesis chapter 9)")
+    s = p.add_subparsers(dest="oned_command", metavar="ACTION", required=True)
+    run = s.add_parser("run", help="run a network and write probes.csv, summary.json and plots")
+    run.add_argument("network", type=Path, help="network file (venosus YAML or openBF YAML)")
+    run.add_argument("--out", type=Path, required=True, help="output directory")
+    run.add_argument("--cycles", type=int, help="run this many cardiac cycles (overrides the file)")
+    run.add_argument("--t-end", type=float, help="run to this time in s (overrides the file)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.set_defaults(func=cmd_run)
+    chk = s.add_parser("check", help="validate a network file only")
+    chk.add_argument("network", type=Path)
+    chk.set_defaults(func=cmd_check)
+
+
+def cmd_check(args) -> int:
+    from venosus.oned.config import load_network
+
+    net, _ = load_network(args.network)
+    nodes = sum(v.nodes for v in net.vessels)
+    print(f"{args.network}: ok: {len(net.vessels)} vessels, {nodes} nodes, {len(net.junctions)} junctions, "
+          f"{len(net.boundaries)} boundaries, {len(net.probes)} probes")
+    return 0
+
+
+def cmd_run(args) -> int:
+    from venosus.errors import InputError
+    from venosus.io.results import CsvRowWriter, write_json
+    from venosus.oned.config import load_network
+    from venosus.oned.plots import probe_waveforms
+    from venosus.oned.simulation import Simulation
+
+    if args.cycles is not None and args.t_end is not None:
+        raise InputError("give --cycles or --t-end, not both")
+    if args.cycles is not None and args.cycles < 1:
+        raise InputError(f"--cycles: {args.cycles} must be >= 1")
+    if args.t_end is not None and not args.t_end > 0:
+        raise InputError(f"--t-end: {args.t_end} must be > 0")
+    net, opts = load_network(args.network)
+    sim = Simulation(net, opts)
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    columns = ["t"] + [f"{n}.{k}" for n in sim.sample() for k in ("p", "q", "A")]
+    writer = CsvRowWriter(out / "probes.csv", columns)
+    show = not args.no_progress and sys.stderr.isatty()
+    try:
+        if show:
+            from rich.progress import Progress
+
+            with Progress(transient=True) as bar:
+                task = bar.add_task(f"{args.network.name}", total=1.0)
+                result = sim.run(t_end=args.t_end, cycles=args.cycles, writer=writer,
+                                 progress=lambda f: bar.update(task, completed=f))
+        else:
+            result = sim.run(t_end=args.t_end, cycles=args.cycles, writer=writer)
+    except VenosusError as exc:
+        writer.close()
+        write_json(out / "summary.json", {"status": "failed", "error": str(exc), "t_reached": sim.t,
+                                          "network": str(args.network)})
+        raise VenosusError(f"{exc} (rows up to t = {sim.t:.6g} s are in {out / 'probes.csv'})") from None
+    writer.close()
+    summary = {"status": "ok", "network": str(args.network), **result.summary}
+    write_json(out / "summary.json", summary)
+    probe_waveforms(result, out / "probes.png", title=args.network.name)
+    s = result.summary
+    conv = "" if s["converged"] is None else f", converged: {s['converged']}"
+    print(f"{args.network}: t = {s['t_end']:.4g} s, {s['steps']} steps, {s['nodes']} nodes, "
+          f"{s['wall_time_s']:.2f} s wall, {s['node_updates_per_s'] / 1e6:.1f} M node updates/s, "
+          f"mass error {s['mass_error_relative']:.2e}{conv}; results in {out}/")
+    return 0

@@ -170,7 +170,21 @@ def inflate(material: Material, geometry: TubeGeometry, lambda_z: float, p, *, n
     def pressure(ri):
         return tube_state(material, geometry, lambda_z, ri, nq).p
 
-    if guess is not None:
+    if guess is not None:  # warm start: plain Newton (forward-difference slope), bracketed fallback
+        x = np.broadcast_to(np.asarray(guess, dtype=float).ravel(), target.shape).copy()
+        for it in range(1, 16):
+            st = tube_state(material, geometry, lambda_z, np.stack([x, x * (1.0 + 1e-7)]), nq)
+            f = st.p[0] - target
+            df = (st.p[1] - st.p[0]) / (x * 1e-7)
+            if not (np.all(np.isfinite(f)) and np.all(df > 0)):
+                break
+            dx = np.clip(-f / df, -0.05 * x, 0.05 * x)
+            x = x + dx
+            if np.max(np.abs(dx)) < rtol * Ri:
+                st = tube_state(material, geometry, lambda_z, x, nq)
+                res = float(np.max(np.abs(st.p - target)))
+                return InflationResult(p=target.reshape(shape), ri=x.reshape(shape), ro=st.ro.reshape(shape),
+                                       Fz=st.Fz.reshape(shape), converged=True, iterations=it, residual=res)
         g = np.broadcast_to(np.asarray(guess, dtype=float).ravel(), target.shape)
         lo, hi, step = g / 1.01, g * 1.01, 1.01
     else:

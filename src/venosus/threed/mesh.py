@@ -126,9 +126,8 @@ def build(geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2, wall
     gmsh.model.mesh.generate(3)
     gmsh.model.mesh.optimize("Netgen")
     if order > 1:
+        gmsh.option.setNumber("Mesh.HighOrderOptimize", 1)  # untangle curved cells near the wall
         gmsh.model.mesh.setOrder(order)
-        gmsh.option.setNumber("Mesh.HighOrderOptimize", 2)  # untangle curved cells near the wall
-        gmsh.model.mesh.optimize("HighOrder")
     return quality(fluid)
 
 

@@ -1,0 +1,107 @@
+"""Cross-section quantities of a velocity field (Eqs. 8.1-8.5, 8.8).
+
+A section is a disc (centre, unit normal along the flow, bounding radius). It is sampled on a
+Cartesian grid of ``n x n`` points in its plane; points outside the mesh (outside the lumen) carry
+no weight, so the area A is the measure of the lumen cut by the plane. ``Q = sum (u.n) dA``,
+``Vmax = max (u.n)`` (Eq. 8.3), ``Vmean = Q / A`` (Eq. 8.2) and ``h = Vmean / Vmax`` (Eq. 8.4).
+Cycle means and PIV (Eqs. 8.5-8.8) work on time histories with spline interpolation for the extrema
+(Sec. 8.3.4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from mpi4py import MPI
+
+
+@dataclass(frozen=True)
+class Section:
+    centre: np.ndarray
+    normal: np.ndarray
+    radius: float
+
+
+class SectionSampler:
+    """Evaluates u.n on the grid points of a section; built once per mesh and section."""
+
+    def __init__(self, mesh, section: Section, n: int = 80):
+        from dolfinx import geometry
+
+        c = np.asarray(section.centre, float)
+        nrm = np.asarray(section.normal, float) / np.linalg.norm(section.normal)
+        e1 = np.cross(nrm, [0.0, 0.0, 1.0])
+        if np.linalg.norm(e1) < 1e-8:
+            e1 = np.cross(nrm, [0.0, 1.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(nrm, e1)
+        s = (np.arange(n) + 0.5) / n * 2 - 1
+        a, b = np.meshgrid(s, s)
+        keep = a**2 + b**2 <= 1.0
+        pts = c + section.radius * (a[keep, None] * e1 + b[keep, None] * e2)
+        self.dA = (2 * section.radius / n) ** 2
+        self.normal, self.comm = nrm, mesh.comm
+        tree = geometry.bb_tree(mesh, mesh.topology.dim)
+        cand = geometry.compute_collisions_points(tree, pts)
+        cells = geometry.compute_colliding_cells(mesh, cand, pts)
+        # each point on the first rank that owns a cell containing it
+        local = np.array([len(cells.links(i)) > 0 for i in range(len(pts))])
+        rank = np.where(local, mesh.comm.rank, mesh.comm.size)
+        owner = np.empty_like(rank)
+        mesh.comm.Allreduce(rank, owner, op=MPI.MIN)
+        mine = owner == mesh.comm.rank
+        self.idx = np.flatnonzero(mine)
+        self.points = pts[self.idx]
+        self.cells = np.array([cells.links(i)[0] for i in self.idx], dtype=np.int32)
+        self.area = float(np.count_nonzero(owner < mesh.comm.size)) * self.dA
+        self.coords = np.column_stack([(pts - c) @ e1, (pts - c) @ e2])
+
+    def normal_velocity(self, u) -> np.ndarray:
+        """u.n at all section points inside the lumen (gathered on every rank; NaN outside)."""
+        vals = np.zeros(0) if len(self.idx) == 0 else u.eval(self.points, self.cells) @ self.normal
+        out = np.full(len(self.coords), np.nan)
+        for idx, v in self.comm.allgather((self.idx, vals)):
+            out[idx] = v
+        return out
+
+    def measure(self, u) -> dict[str, float]:
+        """Q (m^3/s), A (m^2), Vmax and Vmean (m/s), h (-) of the section."""
+        un = self.normal_velocity(u)
+        inside = np.isfinite(un)
+        Q = float(np.sum(un[inside]) * self.dA)
+        vmax = float(np.max(un[inside])) if inside.any() else float("nan")
+        vmean = Q / self.area if self.area > 0 else float("nan")
+        return {"Q": Q, "A": self.area, "Vmax": vmax, "Vmean": vmean,
+                "h": vmean / vmax if vmax > 0 else float("nan")}
+
+
+def cycle_mean(t, y, T: float | None = None) -> float:
+    """Time average over [t0, t0 + T] (Eq. 8.6) by the trapezoidal rule on a cubic spline."""
+    from scipy.interpolate import CubicSpline
+
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    T = t[-1] - t[0] if T is None else T
+    cs = CubicSpline(t, y)
+    return float(cs.integrate(t[-1] - T, t[-1]) / T)
+
+
+def spline_extrema(t, y) -> tuple[float, float]:
+    """(max, min) of a sampled history after cubic-spline interpolation (Sec. 8.3.4)."""
+    from scipy.interpolate import CubicSpline
+
+    cs = CubicSpline(np.asarray(t, float), np.asarray(y, float))
+    tt = np.linspace(t[0], t[-1], 20 * len(t))
+    yy = cs(tt)
+    return float(yy.max()), float(yy.min())
+
+
+def averaged_h(t, Q, A, vmax, T: float | None = None) -> float:
+    """h-bar = Q-bar / (Vmax-bar A-bar) (Eq. 8.5)."""
+    return cycle_mean(t, Q, T) / (cycle_mean(t, vmax, T) * cycle_mean(t, A, T))
+
+
+def piv(t, vmax, T: float | None = None) -> float:
+    """PIV = (max Vmax - min Vmax) / Vmax-bar (Eq. 8.8)."""
+    hi, lo = spline_extrema(t, vmax)
+    return (hi - lo) / cycle_mean(t, vmax, T)

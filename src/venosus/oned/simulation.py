@@ -58,6 +58,8 @@ class Simulation:
         self.info = np.zeros(6, dtype=np.int64)
         self.fval = np.array([0.0, 0.0, np.inf, 0.0, 0.0])
         self._probe_nodes = self._locate_probes()
+        self._pi = np.array([i for i, _ in self._probe_nodes.values()], dtype=np.int64)
+        self._pw = np.array([w for _, w in self._probe_nodes.values()], dtype=float)
 
     # -- set-up ------------------------------------------------------------------------------------
     def _update_pressure(self) -> None:
@@ -112,15 +114,20 @@ class Simulation:
                 "p": self.p[s].copy()}
 
     # -- time stepping -------------------------------------------------------------------------------
-    def advance(self, t_stop: float = math.inf, max_steps: int = 2 ** 62) -> None:
-        """Advance to ``t_stop`` (exactly) or by ``max_steps`` steps; raise on instability."""
+    def advance(self, t_stop: float = math.inf, max_steps: int = 2 ** 62, out_t=None, out_rows=None,
+                out_k=None) -> None:
+        """Advance until ``t >= t_stop`` or by ``max_steps`` steps, filling the probe rows whose
+        output times are passed (``out_t``, ``out_rows``, counter ``out_k``); raise on instability."""
         a, o = self.a, self.options
         Ah, qh, ph, dpdAh, A1, q1 = self._scratch
+        if out_t is None:
+            out_t, out_rows, out_k = np.zeros(0), np.zeros((0, 3 * len(self._pi))), np.zeros(1, np.int64)
         self.t = stepper.advance(
             a.off, a.dz, a.laws, a.par, a.tab, self.A, self.q, self.p, self.dpdA, Ah, qh, ph, dpdAh,
             A1, q1, a.bc_kind, a.bc_vessel, a.bc_side, a.bc_par, a.bc_state, a.bc_sig_kind,
             a.bc_sig_off, a.sig_data, a.bc_vol, a.j_off, a.j_vessel, a.j_side, self.net.blood.density,
-            a.deltas, a.frics, o.cfl, o.dt or 0.0, self.t, t_stop, max_steps, self.info, self.fval)
+            a.deltas, a.frics, o.cfl, o.dt or 0.0, self.t, t_stop, max_steps, self.info, self.fval,
+            self._pi, self._pw, out_t, out_rows, out_k)
         if self.info[0] != stepper.OK:
             self._raise()
 
@@ -149,57 +156,64 @@ class Simulation:
 
     def run(self, t_end: float | None = None, cycles: int | None = None, writer=None,
             progress=None) -> RunResult:
-        """Run to ``t_end`` or for ``cycles`` periods (defaults from the solver options)."""
+        """Run to ``t_end`` or for ``cycles`` periods (defaults from the solver options).
+
+        Probe rows are sampled every ``output_interval`` (an integer fraction of the period in
+        periodic runs) and handed to ``writer.row(t, values)`` as they are computed.
+        """
         o = self.options
         cycles = cycles if cycles is not None else (o.cycles if t_end is None else None)
         t_end = t_end if t_end is not None else (o.t_end if cycles is None else None)
         period = o.period or self.signal_period()
+        t0 = self.t
         if cycles is not None:
             if period is None:
                 raise InputError(f"{self.net.source}: solver.period: a periodic run needs the period "
                                  f"(give solver.period, or use a periodic inflow table)")
-            t_end = self.t + cycles * period
+            t_end = t0 + cycles * period
             n_cycle = max(1, round(period / o.output_interval))
-            dt_out = period / n_cycle
+            n_out = cycles * n_cycle
         elif t_end is None:
             raise InputError(f"{self.net.source}: solver: give t_end or cycles")
         else:
             n_cycle = None
-            dt_out = min(o.output_interval, (t_end - self.t) / 10)
-        n_out = max(1, round((t_end - self.t) / dt_out))
-        times = self.t + dt_out * np.arange(n_out + 1)
-        times[-1] = t_end
+            n_out = max(10, math.ceil((t_end - t0) / o.output_interval - 1e-9))
+        times = np.linspace(t0, t_end, n_out + 1)
         names = list(self._probe_nodes)
         rows = np.full((n_out + 1, 3 * len(names)), np.nan)
+        rows[0] = [x for n in names for x in self.sample()[n]]
+        k_next = np.ones(1, dtype=np.int64)
         vol0 = self.stored_volume()
         vol_b0 = self.a.bc_vol.copy()
         steps0 = int(self.info[4])
         changes, converged, done_cycles = [], None, 0
         wall0 = time.perf_counter()
-
-        def record(k):
-            s = self.sample()
-            rows[k] = [x for n in names for x in s[n]]
-            if writer is not None:
-                writer.row(times[k], rows[k])
-
-        record(0)
+        chunk = n_cycle if n_cycle else max(1, n_out // 50)
+        if writer is not None:
+            writer.row(times[0], rows[0])
         last = n_out
+        written = 1
         try:
-            for k in range(1, n_out + 1):
-                self.advance(times[k])
-                record(k)
+            while written <= n_out:
+                target = min(written + chunk - 1, n_out) if not n_cycle else min(
+                    (written // n_cycle + 1) * n_cycle, n_out)
+                self.advance(times[target], out_t=times, out_rows=rows, out_k=k_next)
+                filled = int(k_next[0])
+                if writer is not None:
+                    for k in range(written, filled):
+                        writer.row(times[k], rows[k])
+                written = filled
                 if progress is not None:
-                    progress(k / n_out)
-                if n_cycle and k % n_cycle == 0:
+                    progress(min(1.0, (written - 1) / n_out))
+                if n_cycle and (written - 1) % n_cycle == 0 and written > 1:
+                    k = written - 1
                     done_cycles = k // n_cycle
                     if done_cycles >= 2 and names:
                         pa = rows[k - n_cycle + 1:k + 1, 0::3]
                         pb = rows[k - 2 * n_cycle + 1:k - n_cycle + 1, 0::3]
                         changes.append(float(np.max(np.abs(pa - pb))))
-                        converged = bool(o.tolerance is not None and changes[-1] < o.tolerance)
-                        if converged:
-                            last = k
+                        if o.tolerance is not None and changes[-1] < o.tolerance:
+                            converged, last = True, k
                             break
         finally:
             if writer is not None:
@@ -215,8 +229,8 @@ class Simulation:
         stored = self.stored_volume() - vol0
         net_in = float(dv[:, 0].sum())
         res.summary = {
-            "t_end": float(t_out[-1]), "steps": steps,
-            "dt": float((t_out[-1] - t_out[0]) / max(steps, 1)),
+            "t_end": float(t_out[-1]), "t_state": float(self.t), "steps": steps,
+            "dt": float((self.t - t0) / max(steps, 1)),
             "dt_min": float(self.fval[2]), "dt_max": float(self.fval[3]),
             "nodes": self.nodes, "vessels": len(self.net.vessels),
             "wall_time_s": wall, "node_updates_per_s": steps * self.nodes / wall if wall > 0 else None,

@@ -3,7 +3,7 @@
 (Eqs. 9.65-9.66). The whole network lives in flat arrays (vessel ``v`` owns nodes
 ``off[v]..off[v+1]-1``) so that one call advances many steps without returning to Python.
 
-:func:`advance` stops at ``t_stop`` exactly (the last step is shortened), or at the first problem:
+:func:`advance` stops at the first step that reaches ``t_stop``, or at the first problem:
 ``info[0]`` is then a status code (:data:`NAN_OR_AREA`, :data:`JUNCTION`, :data:`CFL`,
 :data:`SUPERSONIC`, :data:`INVERSION`) with the vessel, node or junction in ``info[1:4]``; the state
 arrays then still hold the last good step.
@@ -86,8 +86,13 @@ def _end(off, v, side):
 def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             bc_kind, bc_vessel, bc_side, bc_par, bc_state, bc_sig_kind, bc_sig_off, sig_data, bc_vol,
             j_off, j_vessel, j_side, rho, deltas, frics, cfl, dt_fixed, t, t_stop, max_steps,
-            info, fval):
-    """Advance the network from t to t_stop (see the module docstring). Returns the new time."""
+            info, fval, probe_i, probe_w, out_t, out_rows, out_k):
+    """Advance the network from t until t >= t_stop (see the module docstring); returns the new time.
+
+    Steps are never shortened to meet output times: the probes (nodes ``probe_i``, ``probe_i + 1``
+    with weights ``probe_w``) are interpolated linearly in time between the two steps around each
+    output time ``out_t[k]`` into ``out_rows[k]``; ``out_k[0]`` is the next row to fill.
+    """
     nv = len(dz)
     nb = len(bc_kind)
     nj = len(j_off) - 1
@@ -103,6 +108,10 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
     signs = np.empty(mmax)
     jl = np.empty(mmax, dtype=np.int64)
     steps = 0
+    npr = len(probe_i)
+    before = np.empty(3 * npr)
+    after = np.empty(3 * npr)
+    _sample(probe_i, probe_w, p, q, A, before)
     rate = 0.0
     for v in range(nv):
         rate = max(rate, max_speed_over_dz(laws[v], par, tab, A, q, dpdA, off[v], off[v + 1],
@@ -118,10 +127,6 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                 return t
         else:
             dt = cfl / rate
-        if t + dt >= t_stop - 1e-12 * dt:
-            dt = t_stop - t
-        elif t + 2.0 * dt > t_stop:  # two equal steps to t_stop rather than a sliver
-            dt = 0.5 * (t_stop - t)
         t_new = t + dt
         fval[2] = min(fval[2], dt)
         fval[3] = max(fval[3], dt)
@@ -224,10 +229,30 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                 fval[1] = A1[bad]
                 return t
             rate = max(rate, r)
+        _sample(probe_i, probe_w, p, q, A, after)
+        k = out_k[0]
+        while k < len(out_t) and out_t[k] <= t_new:
+            w = (out_t[k] - t) / dt
+            for c in range(3 * npr):
+                out_rows[k, c] = (1.0 - w) * before[c] + w * after[c]
+            k += 1
+        out_k[0] = k
+        for c in range(3 * npr):
+            before[c] = after[c]
         t = t_new
         steps += 1
         info[4] += 1
     return t
+
+
+@njit(cache=True)
+def _sample(probe_i, probe_w, p, q, A, out):
+    for j in range(len(probe_i)):
+        i = probe_i[j]
+        w = probe_w[j]
+        out[3 * j] = (1.0 - w) * p[i] + w * p[i + 1]
+        out[3 * j + 1] = (1.0 - w) * q[i] + w * q[i + 1]
+        out[3 * j + 2] = (1.0 - w) * A[i] + w * A[i + 1]
 
 
 @njit(cache=True)

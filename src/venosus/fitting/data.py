@@ -32,6 +32,7 @@ UNITS = {
     "ri": {"m": 1.0, "mm": 1e-3, "um": 1e-6},
     "di": {"m": 0.5, "mm": 0.5e-3},
     "Fz": {"N": 1.0, "mN": 1e-3},
+    "ro": {"m": 1.0, "mm": 1e-3},  # written by 'wall inflate'; read and ignored
 }
 META_UNITS = {
     "Ri": {"m": 1.0, "mm": 1e-3}, "Ro": {"m": 1.0, "mm": 1e-3}, "H": {"m": 1.0, "mm": 1e-3},
@@ -201,6 +202,7 @@ def read_inflation_csv(path: str | Path, radius_noise: float = 0.01) -> Inflatio
             raise InputError(f"{source}: line {head_line}, column '{col}': {key} given twice "
                              f"(also as '{qty[key][2]}')")
         qty[key] = (j, f, col)
+    qty.pop("ro", None)
     for need in ("p", "ri"):
         if need not in qty:
             what = "pressure (p_Pa, p_kPa or p_mmHg)" if need == "p" else "radius (ri_mm, ri_m or di_mm)"

@@ -17,6 +17,9 @@ from venosus.io.schema import Section, suggest
 from venosus.wall.materials import FiberDispersion, FiberFamilies, IsoExp, Material, NeoHooke, hgo
 
 MODELS = ("neo-hooke", "iso-exp", "fiber", "hgo")
+VALID = {"neo-hooke": ("c1", "kappa"), "iso-exp": ("a1", "a2", "a3", "c1", "k1", "k2", "kappa"),
+         "fiber": ("c1", "k1", "k2", "alpha_deg", "beta_deg", "N", "kappa"),
+         "hgo": ("c1", "k1", "k2", "alpha_deg", "kappa")}
 
 
 def make_material(model: str, params: Mapping, source: str = "--param") -> Material:
@@ -25,6 +28,10 @@ def make_material(model: str, params: Mapping, source: str = "--param") -> Mater
         raise InputError(f"{source}: unknown model '{model}' (expected one of {', '.join(MODELS)})"
                          f"{suggest(model, MODELS)}")
     s = Section(dict(params), source, "params")
+    for key in s.keys():
+        if key not in VALID[model]:
+            raise s.error(key, f"unknown parameter '{key}' of model {model} (expected "
+                               f"{', '.join(VALID[model])}){suggest(key, VALID[model])}")
     kappa = s.positive("kappa", None, unit="Pa") if s.has("kappa") else None
     if model == "neo-hooke":
         m: Material = NeoHooke(c1=s.positive("c1", unit="Pa"), kappa=kappa)

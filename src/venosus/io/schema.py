@@ -50,6 +50,7 @@ class Section:
             if not isinstance(k, str):
                 raise InputError(f"{self._where()}: key {k!r} is not a string")
         self._read: set[str] = set()
+        self._asked: set[str] = set()  # every key looked for: the valid keys, for suggestions
 
     # -- location -------------------------------------------------------------------------------
     def _where(self, key: str | None = None) -> str:
@@ -61,15 +62,17 @@ class Section:
 
     # -- access ---------------------------------------------------------------------------------
     def has(self, key: str) -> bool:
+        self._asked.add(key)
         return key in self.data
 
     def keys(self) -> list[str]:
         return list(self.data)
 
     def raw(self, key: str, default: Any = _MISSING) -> Any:
+        self._asked.add(key)
         if key not in self.data:
             if default is _MISSING:
-                raise self.error(key, "missing (required)")
+                raise self.error(key, f"missing (required){self._misspelt(key)}")
             return default
         self._read.add(key)
         return self.data[key]
@@ -77,6 +80,15 @@ class Section:
     def section(self, key: str, default: Any = _MISSING) -> Section:
         value = self.raw(key, default)
         return Section(value, self.source, self._child(key))
+
+    def _misspelt(self, key: str) -> str:
+        """A hint naming an unknown key of this mapping that looks like ``key``, or ``""``."""
+        unknown = [k for k in self.data if k not in self._read and k not in self._asked]
+        near = difflib.get_close_matches(key, unknown, n=1, cutoff=0.5)
+        if not near:
+            k = key.lower().replace("_", "").replace(" ", "")
+            near = [u for u in unknown if u.lower().replace("_", "").replace(" ", "") == k][:1]
+        return f"; found unknown key '{near[0]}' (did you mean '{key}'?)" if near else ""
 
     def _child(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
@@ -93,11 +105,16 @@ class Section:
 
     def integer(self, key: str, default: Any = _MISSING, *, lo: int | None = None,
                 hi: int | None = None) -> int:
-        value = self.raw(key, default)
+        given = value = self.raw(key, default)
         where = self._where(key)
+        if isinstance(value, str):  # PyYAML reads 1e3 as a string
+            try:
+                value = float(value)
+            except ValueError:
+                pass
         if isinstance(value, bool) or not isinstance(value, (int, float)) or (
                 isinstance(value, float) and (not math.isfinite(value) or value != int(value))):
-            raise InputError(f"{where}: expected an integer, got {_show(value)}")
+            raise InputError(f"{where}: expected an integer, got {_show(given)}")
         value = int(value)
         if lo is not None and value < lo:
             raise InputError(f"{where}: {value} is too small (expected >= {lo})")
@@ -142,9 +159,27 @@ class Section:
         """Raise on keys that were never read (unknown or misspelt keys)."""
         extra = [k for k in self.data if k not in self._read]
         if extra:
-            valid = sorted(set(self._read) | set(getattr(self, "_valid", ())))
+            valid = sorted(self._asked | set(getattr(self, "_valid", ())))
             k = extra[0]
-            raise InputError(f"{self._where(k)}: unknown key '{k}'{suggest(k, valid)}")
+            if k in valid:  # a known key that the other keys given make meaningless
+                used = ", ".join(sorted(self._read)) or "nothing"
+                raise InputError(f"{self._where(k)}: '{k}' cannot be used together with the other keys "
+                                 f"given here ({used})")
+            raise InputError(f"{self._where(k)}: unknown key '{k}'"
+                             f"{suggest(k, [v for v in valid if v not in self.data])}")
+
+    def only(self, *keys: str) -> Section:
+        """Raise at once on a key not in ``keys`` (with the nearest valid key), before anything is read.
+
+        Checking this first means a misspelt key is reported as such, not as the required key it
+        was meant to be being "missing".
+        """
+        self.allow(*keys)
+        for k in self.data:
+            if k not in keys:
+                raise InputError(f"{self._where(k)}: unknown key '{k}'"
+                                 f"{suggest(k, [v for v in keys if v not in self.data])}")
+        return self
 
     def allow(self, *keys: str) -> Section:
         """Declare further valid keys (used for suggestions when those keys were absent)."""
@@ -163,7 +198,11 @@ def check_number(value: Any, where: str, *, lo: float | None = None, hi: float |
                 raise InputError(f"{where}: expected a number{_u(unit)}, got {_show(value)}") from None
         else:
             raise InputError(f"{where}: expected a number{_u(unit)}, got {_show(value)}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:
+        raise InputError(f"{where}: expected a finite number{_u(unit)}, got an integer of "
+                         f"{len(str(abs(value)))} digits") from None
     if not math.isfinite(value):
         raise InputError(f"{where}: expected a finite number{_u(unit)}, got {value}")
     if lo is not None and (value <= lo if lo_open else value < lo):

@@ -22,6 +22,30 @@ from venosus.oned.signals import Constant, parse_signal, read_table
 from venosus.oned.wall_laws import Exponential, Laplace, Tabulated
 
 BOUNDARY_KINDS = ("inflow", "pressure", "reflection", "resistance", "windkessel")
+MAX_NODES = 1_000_000  #: nodes per vessel (a guard against typos such as 1e10)
+NAME = r"[A-Za-z0-9_\-]+"  #: vessel and probe names (probe names head CSV columns)
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, but a key given twice in one mapping is an error, not the last wins."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:  # the keys written here, before merges ("<<") are applied
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:  # unhashable: let PyYAML report it
+                    continue
+                if first is not None:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key '{key}' is given twice (first on line {first.line + 1})",
+                        key_node.start_mark)
+                seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep)
 
 
 def load_yaml(path: Path) -> object:
@@ -29,12 +53,18 @@ def load_yaml(path: Path) -> object:
         text = Path(path).read_text()
     except OSError as exc:
         raise InputError(f"{path}: cannot read the network file: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
+    except ValueError as exc:  # e.g. an embedded NUL in the path
+        raise InputError(f"{path!r}: cannot read the network file: {exc}") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_StrictLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         raise InputError(f"{path}: not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+    except RecursionError:
+        raise InputError(f"{path}: not valid YAML: nested too deeply") from None
 
 
 def load_network(path: str | Path) -> tuple[Network, SolverOptions]:
@@ -50,7 +80,7 @@ def load_network(path: str | Path) -> tuple[Network, SolverOptions]:
 
 def read_native(data: object, path: Path) -> tuple[Network, SolverOptions]:
     src = str(path)
-    top = Section(data, src)
+    top = Section(data, src).only("blood", "solver", "vessels", "junctions", "boundaries", "probes")
     blood = _blood(top.section("blood", {}))
     solver = _solver(top.section("solver", {}))
     vessels = tuple(_vessel(Section(v, src, f"vessels[{k}]"), path.parent)
@@ -74,6 +104,7 @@ def read_native(data: object, path: Path) -> tuple[Network, SolverOptions]:
 
 
 def _blood(s: Section) -> Blood:
+    s.only("density", "viscosity", "profile")
     rho = s.positive("density", 1060.0, unit="kg/m^3")
     mu = s.number("viscosity", 0.0, lo=0.0, unit="Pa s")
     gamma = _profile(s, "profile", "flat")
@@ -90,13 +121,14 @@ def _profile(s: Section, key: str, default):
         return None
     if isinstance(value, str):
         raise s.error(key, f"'{value}' is not a profile (expected 'flat' or {{power_law: GAMMA}})")
-    p = s.section(key)
+    p = s.section(key).only("power_law")
     gamma = p.positive("power_law")
     p.done()
     return gamma
 
 
 def _solver(s: Section) -> SolverOptions:
+    s.only("cfl", "dt", "t_end", "cycles", "period", "tolerance", "output_interval", "initial_pressure")
     opts = SolverOptions(
         cfl=s.number("cfl", 0.9, lo=0.0, hi=1.0, lo_open=True),
         dt=s.positive("dt", None, unit="s") if s.has("dt") else None,
@@ -118,22 +150,25 @@ def _area(s: Section) -> tuple[float, float]:
     key = "radius" if s.has("radius") else "area"
     value = s.raw(key)
     if isinstance(value, dict):
-        t = s.section(key)
+        t = s.section(key).only("inlet", "outlet")
         a, b = t.positive("inlet", unit="m or m^2"), t.positive("outlet", unit="m or m^2")
         t.done()
     else:
         a = b = s.positive(key, unit="m" if key == "radius" else "m^2")
     if key == "radius":
-        return 3.141592653589793 * a * a, 3.141592653589793 * b * b
+        a, b = 3.141592653589793 * a * a, 3.141592653589793 * b * b
+        if not (a > 0 and b > 0 and a < float("inf") and b < float("inf")):
+            raise s.error(key, f"radius {s.raw(key)!r} gives an area that is not a finite positive number")
     return a, b
 
 
 def _vessel(s: Section, base: Path) -> Vessel:
+    s.only("name", "length", "nodes", "area", "radius", "wall", "external_pressure", "profile")
     name = s.string("name")
-    if not re.fullmatch(r"[A-Za-z0-9_\-]+", name):
+    if not re.fullmatch(NAME, name):
         raise s.error("name", f"'{name}' may only contain letters, digits, '_' and '-'")
     length = s.positive("length", unit="m")
-    nodes = s.integer("nodes", lo=3)
+    nodes = s.integer("nodes", lo=3, hi=MAX_NODES)
     a_in, a_out = _area(s)
     wall = _wall(s.section("wall"), base)
     pext = s.number("external_pressure", 0.0, unit="Pa")
@@ -146,8 +181,12 @@ def _vessel(s: Section, base: Path) -> Vessel:
 
 def _wall(s: Section, base: Path):
     kind = s.one_of(("laplace", "exponential", "table"))
-    w = s.section(kind)
+    w = s.section(kind).only(*{"laplace": ("beta", "E", "h0", "nu"), "exponential": ("b", "ps"),
+                               "table": ("file",)}[kind])
     if kind == "laplace":
+        if w.has("beta") and (w.has("E") or w.has("h0") or w.has("nu")):
+            other = next(k for k in ("E", "h0", "nu") if w.has(k))
+            raise w.error(other, "give either beta, or E and h0 (and nu), not both")
         if w.has("beta"):
             law = Laplace(beta=w.positive("beta", unit="Pa/m"))
         else:
@@ -157,7 +196,8 @@ def _wall(s: Section, base: Path):
         law = Exponential(b=w.positive("b"), ps=w.positive("ps", 5.0 * 133.322, unit="Pa"))
     else:
         file = base / w.string("file")
-        table = read_table(file, f"{s.source}: {s.path}.table.file", period=None)
+        table = read_table(file, f"{s.source}: {s.path}.table.file", period=None,
+                           columns=("area", "pressure"))
         law = Tabulated(area=table.t, pressure=table.values, source=str(file))
     w.done()
     s.done()
@@ -192,11 +232,11 @@ def _boundary(s: Section, base: Path) -> bc.Boundary:
     elif kind == "reflection":
         out = bc.Reflection(s.number("reflection", lo=-1.0, hi=1.0))
     elif kind == "resistance":
-        r = s.section("resistance")
+        r = s.section("resistance").only("R", "p0")
         out = bc.ResistanceEnd(Resistance(r.positive("R", unit="Pa s/m^3")), _p0(r, base))
         r.done()
     else:
-        w = s.section("windkessel")
+        w = s.section("windkessel").only("R1", "R2", "C", "p0")
         R1 = w.number("R1", lo=0.0, unit="Pa s/m^3")
         R2 = w.positive("R2", unit="Pa s/m^3")
         C = w.positive("C", unit="m^3/Pa")
@@ -214,6 +254,9 @@ def _p0(s: Section, base: Path):
 
 
 def _probe(name: str, text, src: str) -> Probe:
+    if not re.fullmatch(NAME, name):
+        raise InputError(f"{src}: probes.{name}: the probe name '{name}' may only contain letters, "
+                         f"digits, '_' and '-' (it heads the columns {name}.p, {name}.q, {name}.A)")
     m = re.fullmatch(r"\s*([A-Za-z0-9_\-]+)\s*@\s*([0-9.eE+\-]+)\s*", str(text))
     if not m:
         raise InputError(f"{src}: probes.{name}: expected 'VESSEL@FRACTION' (e.g. v1@0.5), got {text!r}")

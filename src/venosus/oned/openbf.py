@@ -37,6 +37,7 @@ from venosus.oned.signals import Constant, read_table
 from venosus.oned.wall_laws import Laplace
 
 MMHG = 133.322
+MAX_NODES = 1_000_000  #: nodes per vessel, as in the native reader
 SEGMENT_KEYS = ("label", "sn", "tn", "L", "E", "M", "R0", "Rp", "Rd", "h0", "gamma_profile", "Pext",
                 "outlet", "R1", "R2", "Cc", "Rt", "Pout", "inlet_impedance_matching", "inlet",
                 "inlet_file")
@@ -50,14 +51,15 @@ def openbf_h0(r0):
 
 def read_openbf(data: object, path: Path) -> tuple[Network, SolverOptions]:
     src = str(path)
-    top = Section(data, src)
+    top = Section(data, src).only("project_name", "write_results", "inlet_file", "blood", "solver",
+                                  "network")
     top.string("project_name", "openbf")
     top.raw("write_results", None)
     inlet_file = top.string("inlet_file", None) if top.has("inlet_file") else None
-    b = top.section("blood")
+    b = top.section("blood").only("rho", "mu")
     blood = Blood(b.positive("rho", unit="kg/m^3"), b.number("mu", 0.0, lo=0.0, unit="Pa s"), 9.0)
     b.done()
-    s = top.section("solver", {})
+    s = top.section("solver", {}).only("Ccfl", "cycles", "jump", "convergence_tolerance")
     cfl = s.number("Ccfl", 0.9, lo=0.0, hi=1.0, lo_open=True)
     cycles = s.integer("cycles", 100, lo=1)
     s.integer("jump", 100, lo=1)
@@ -69,16 +71,26 @@ def read_openbf(data: object, path: Path) -> tuple[Network, SolverOptions]:
     vessels, ends_at, outlets = [], {}, []
     sources, targets = set(), set()
     for k, seg in enumerate(segments):
-        g = Section(seg, src, f"network[{k}]")
+        g = Section(seg, src, f"network[{k}]").only(*SEGMENT_KEYS)
         name = g.string("label")
         sn, tn = g.integer("sn"), g.integer("tn")
         L = g.positive("L", unit="m")
         E = g.positive("E", unit="Pa")
         if g.has("R0"):
+            if g.has("Rp") or g.has("Rd"):
+                raise g.error("Rp" if g.has("Rp") else "Rd", "give either R0, or Rp and Rd, not both")
             rp = rd = g.positive("R0", unit="m")
         else:
             rp, rd = g.positive("Rp", unit="m"), g.positive("Rd", unit="m")
-        M = g.integer("M", max(5, math.ceil(L / 1e-3)), lo=3)
+        if not math.isfinite(math.pi * max(rp, rd) ** 2):
+            raise g.error("R0" if g.has("R0") else "Rp", f"radius {max(rp, rd):g} m gives an infinite area")
+        if g.has("M"):
+            M = g.integer("M", lo=3, hi=MAX_NODES)
+        else:
+            M = max(5, math.ceil(L / 1e-3))
+            if M > MAX_NODES:
+                raise g.error("L", f"{L:g} m needs {M} nodes at openBF's 1 mm spacing (at most {MAX_NODES}); "
+                              f"give M")
         h0 = g.positive("h0", unit="m") if g.has("h0") else openbf_h0
         gamma = g.positive("gamma_profile", 9.0)
         pext = g.number("Pext", 0.0, unit="Pa")
@@ -146,6 +158,10 @@ def _outlet(g: Section, vessel: Vessel, blood: Blood):
     if kind == "wk2":
         return bc.WindkesselEnd(Windkessel3(0.0, g.positive("R1", unit="Pa s/m^3"), C), pout)
     R1 = g.number("R1", lo=0.0, unit="Pa s/m^3")
+    if not g.has("R2"):
+        raise g.error("R2", "missing (required for a three-element Windkessel): give R2 explicitly "
+                      "(some openBF versions derive it from R1 and the characteristic impedance; "
+                      "venosus does not guess it), or use outlet: wk2 with R1 and Cc")
     R2 = g.positive("R2", unit="Pa s/m^3")
     if g.boolean("inlet_impedance_matching", False):
         a0 = vessel.reference_area()[-1:]

@@ -107,13 +107,23 @@ Signal = Constant | Gaussian | PeriodicTable | Fourier
 SIGNAL_KINDS = ("constant", "gaussian", "table", "fourier")
 
 
-def read_table(path: Path, source: str, period: float | None = None) -> PeriodicTable:
-    """Read a two-column (time s, value) text/CSV file, one period; header lines are allowed."""
+def read_table(path: Path, source: str, period: float | None = None,
+               columns: tuple[str, str] = ("t", "value")) -> PeriodicTable:
+    """Read a two-column (time s, value) text/CSV file, one period; header lines are allowed.
+
+    ``columns`` names the two columns in messages (a wall-law table is (area, pressure)).
+    """
+    first, second = columns
     try:
         text = path.read_text()
     except OSError as exc:
         raise InputError(f"{source}: cannot read signal file '{path}': {exc.strerror}") from None
-    rows = []
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{source}: signal file '{path}' is not a text file "
+                         f"(byte {exc.start} is not UTF-8)") from None
+    except ValueError as exc:  # e.g. an embedded NUL in the file name
+        raise InputError(f"{source}: cannot read signal file {str(path)!r}: {exc}") from None
+    rows, lines = [], []
     for lineno, line in enumerate(text.splitlines(), 1):
         line = line.strip()
         if not line or line.startswith("#"):
@@ -124,20 +134,24 @@ def read_table(path: Path, source: str, period: float | None = None) -> Periodic
         except ValueError:
             if not rows:
                 continue  # a header line
-            raise InputError(f"{path}: line {lineno}: expected two numbers (t, value), got '{line}'") from None
+            raise InputError(f"{path}: line {lineno}: expected two numbers ({first}, {second}), "
+                             f"got '{line}'") from None
         if len(vals) < 2:
-            raise InputError(f"{path}: line {lineno}: expected two columns (t, value), got '{line}'")
+            raise InputError(f"{path}: line {lineno}: expected two columns ({first}, {second}), "
+                             f"got '{line}'")
         if not all(np.isfinite(vals[:2])):
             raise InputError(f"{path}: line {lineno}: non-finite value in '{line}'")
         rows.append(vals[:2])
+        lines.append(lineno)
     if len(rows) < 2:
         raise InputError(f"{path}: a signal table needs at least two rows, found {len(rows)}")
     t = np.array([r[0] for r in rows])
     v = np.array([r[1] for r in rows])
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if bad.size:
-        raise InputError(f"{path}: time must increase; row {bad[0] + 2} has t={t[bad[0] + 1]:g} "
-                         f"after t={t[bad[0]]:g}")
+        name = "time" if first == "t" else first
+        raise InputError(f"{path}: line {lines[bad[0] + 1]}: {name} must increase; "
+                         f"{first}={t[bad[0] + 1]:g} follows {first}={t[bad[0]]:g} (line {lines[bad[0]]})")
     if period is None:
         period = float(t[-1] - t[0]) if t[-1] > t[0] else None
     if period is None or period < t[-1] - t[0]:
@@ -148,22 +162,31 @@ def read_table(path: Path, source: str, period: float | None = None) -> Periodic
 
 def parse_signal(value, source: str, path: str, base_dir: Path) -> Signal:
     """Parse a signal: a number, or a mapping with one of constant/gaussian/table/fourier."""
+    if isinstance(value, str):
+        try:
+            value = float(value)  # PyYAML reads 1e-6 as a string
+        except ValueError:
+            pass
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return Constant(float(Section({"constant": value}, source, path).number("constant")))
+        return Constant(float(Section({path.rsplit(".", 1)[-1]: value}, source,
+                                      path.rpartition(".")[0]).number(path.rsplit(".", 1)[-1])))
+    if not isinstance(value, dict):
+        raise InputError(f"{source}: {path}: expected a number or a mapping with one of "
+                         f"{', '.join(SIGNAL_KINDS)}, got {type(value).__name__} {value!r:.60}")
     s = Section(value, source, path)
     kind = s.one_of(SIGNAL_KINDS)
     if kind == "constant":
         sig = Constant(s.number("constant"))
     elif kind == "gaussian":
-        g = s.section("gaussian")
+        g = s.section("gaussian").only("peak", "t0", "sigma")
         sig = Gaussian(g.number("peak"), g.number("t0"), g.positive("sigma", unit="s"))
         g.done()
     elif kind == "table":
         file = s.string("table")
-        period = s.positive("period", None, unit="s")
+        period = s.positive("period", unit="s") if s.has("period") else None
         sig = read_table(base_dir / file, f"{source}: {path}.table", period)
     else:
-        f = s.section("fourier")
+        f = s.section("fourier").only("period", "mean", "cos", "sin")
         period = f.positive("period", unit="s")
         mean = f.number("mean", 0.0)
         cos = tuple(_numbers(f, "cos"))

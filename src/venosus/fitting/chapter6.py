@@ -11,10 +11,13 @@ a1 >= 100 Pa (Sec. 6.3), a2, a3 >= 0, lambda_z = 1 unless given.
 * :func:`fit_alg1` reproduces Alg. 1: p_mod by the mean-value form Eq. 6.24 at positions r-hat,
   iterated against the exact through-wall solution (in place of the thesis' Abaqus runs):
   mean stress difference over the wall (Eqs. 6.6-6.7, 6.25), new r-hat from sigma(r-hat) =
-  sigma-bar (Eq. 6.26), until |r-hat_k - r-hat_k-1| < eps (0.01 mm in the thesis). r-hat is carried
-  between iterations as a material point (its reference radius). ``mean="log"`` replaces the
-  thickness average by p / ln(ro/ri), the average that makes Eq. 6.20 exact; its fixed point is the
-  direct fit. The thickness average of Eqs. 6.6-6.7, as printed, is the default.
+  sigma-bar (Eq. 6.26), until |r-hat_k - r-hat_k-1| < eps (0.01 mm in the thesis). The through-wall
+  solution is evaluated at the measured deformation (the thesis' FE was pressure driven; at the
+  measured deformation Eq. 6.24 is a statement about the same state as Eq. 6.17).
+  ``mean="log"`` replaces the thickness average by p_exact / ln(ro/ri), the average that makes
+  Eq. 6.20 exact; its fixed point is then the direct fit. The thickness average of Eqs. 6.6-6.7,
+  as printed, is the default; it is not the mean of Eq. 6.20, so Alg. 1 as printed converges to
+  slightly different parameters (measured in the tests and docs/wall.md).
 """
 
 from __future__ import annotations
@@ -27,8 +30,7 @@ from venosus.fitting.data import MMHG, InflationData
 from venosus.fitting.result import FitResult
 from venosus.fitting.uncertainty import assess, bootstrap
 from venosus.wall.materials import IsoExp
-from venosus.wall.tube import (TubeGeometry, inflate, mean_stress_difference, stress_difference_at,
-                               tube_state)
+from venosus.wall.tube import TubeGeometry, mean_stress_difference, stress_difference_at, tube_state
 
 A3_MAX = 60.0
 _GRID = np.concatenate([[0.0], np.geomspace(1e-3, A3_MAX, 90)])
@@ -132,28 +134,28 @@ def fit_direct(data: InflationData, geometry: TubeGeometry, lambda_z: float = 1.
                      uncertainty=unc)
 
 
-def _rhat_from_mean(material, geometry, lambda_z, p, mean):
-    """Alg. 1 steps (2)-(4): exact state at p, wall-mean stress difference, r-hat with sigma(r-hat) = mean."""
-    st = inflate(material, geometry, lambda_z, p)
+def _rhat_from_mean(material, geometry, lambda_z, ri, mean):
+    """Alg. 1 steps (2)-(4) at the measured deformation: wall-mean stress difference (Eqs. 6.6-6.7,
+    6.25, or p_exact / ln(ro/ri) for ``mean="log"``) and r-hat with sigma(r-hat) = mean (Eq. 6.26)."""
+    ro = np.sqrt((geometry.Ro ** 2 - geometry.Ri ** 2) / lambda_z + ri ** 2)
     if mean == "log":
-        target = p / np.log(st.ro / st.ri)
+        target = tube_state(material, geometry, lambda_z, ri).p / np.log(ro / ri)
     else:
-        target = mean_stress_difference(material, geometry, lambda_z, st.ri)
-    lo, hi = st.ri.copy(), st.ro.copy()
-    s_lo = stress_difference_at(material, geometry, lambda_z, st.ri, lo) - target
-    s_hi = stress_difference_at(material, geometry, lambda_z, st.ri, hi) - target
+        target = mean_stress_difference(material, geometry, lambda_z, ri)
+    lo, hi = ri.copy(), ro.copy()
+    s_lo = stress_difference_at(material, geometry, lambda_z, ri, lo) - target
+    s_hi = stress_difference_at(material, geometry, lambda_z, ri, hi) - target
     if np.any(s_lo * s_hi > 0):
         i = int(np.argmax(s_lo * s_hi > 0))
         raise ConvergenceError(f"Alg. 1: no position in the wall where the stress difference equals its "
-                               f"mean at p = {p[i]:g} Pa (Eq. 6.26)")
-    for _ in range(80):  # bisection: monotone through the wall
+                               f"mean at ri = {ri[i]:g} m (Eq. 6.26)")
+    for _ in range(80):  # bisection (80 halvings: to rounding)
         mid = 0.5 * (lo + hi)
-        s = stress_difference_at(material, geometry, lambda_z, st.ri, mid) - target
+        s = stress_difference_at(material, geometry, lambda_z, ri, mid) - target
         left = np.sign(s) == np.sign(s_lo)
         lo, s_lo = np.where(left, mid, lo), np.where(left, s, s_lo)
         hi = np.where(left, hi, mid)
-    r = 0.5 * (lo + hi)
-    return np.sqrt(geometry.Ri ** 2 + lambda_z * (r ** 2 - st.ri ** 2))  # reference radius R-hat
+    return 0.5 * (lo + hi)
 
 
 def fit_alg1(data: InflationData, geometry: TubeGeometry, lambda_z: float = 1.0, *, a1_min: float = 100.0,
@@ -169,8 +171,7 @@ def fit_alg1(data: InflationData, geometry: TubeGeometry, lambda_z: float = 1.0,
     for k in range(1, maxiter + 1):
         x, sse, _ = _varpro(lambda a3: _alg1_basis(geometry, lambda_z, ri, rhat, a3), p, a1_min)  # (1.)
         mat = IsoExp(a1=float(x[0]), a2=float(x[1]), a3=float(x[2]))
-        Rhat = _rhat_from_mean(mat, geometry, lambda_z, p, mean)  # (2.)-(4.)
-        new = np.sqrt((Rhat ** 2 - geometry.Ri ** 2) / lambda_z + ri ** 2)  # in the measured state
+        new = _rhat_from_mean(mat, geometry, lambda_z, ri, mean)  # (2.)-(4.)
         change = float(np.max(np.abs(new - rhat)))
         history.append(change)
         rhat = new

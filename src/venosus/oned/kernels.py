@@ -92,20 +92,20 @@ def characteristics(A, q, dpdA, rho, delta):
 
 
 @njit(cache=True)
-def outgoing_increment(side, i, nb, dt, dz, A, q, p, dpdA_i, rho, delta, fric):
+def outgoing_increment(side, i, nb, dt, dz, A, q, p, Al, ql, dpdAl, rho, delta, fric):
     """Change of the Riemann variable leaving a vessel end over one step (Eqs. 9.43-9.45).
 
     The characteristic arriving at the end node ``i`` is traced back to its foot at the previous time
     level (linear interpolation towards the neighbour ``nb``) and projected with the left eigenvector
-    of Eq. 9.18 linearised at the end node (Eq. 9.38); the friction source l_k^T b is integrated with
-    the same first-order step. Returns (delta_omega, Z1, Z2, lam1, lam2).
+    of Eq. 9.18, both linearised at the state (Al, ql, dpdAl) (Eq. 9.38 uses the end node at t^n);
+    the friction source l_k^T b is integrated over the step. Returns (dw, Z1, Z2, lam1, lam2).
     """
-    lam1, lam2, Z1, Z2 = characteristics(A[i], q[i], dpdA_i, rho, delta)
+    lam1, lam2, Z1, Z2 = characteristics(Al, ql, dpdAl, rho, delta)
     lam = lam2 if side == 0 else lam1
     s = abs(lam) * dt / dz
     dp = s * (p[nb] - p[i])
     dq = s * (q[nb] - q[i])
-    b = -fric * q[i] / A[i]
+    b = -fric * ql / Al
     if side == 0:  # omega_2 leaves through the inlet: l2 = [-1, Z1] / (Z1 + Z2)
         dw = (-dp + Z1 * (dq + dt * b)) / (Z1 + Z2)
     else:  # omega_1 leaves through the outlet: l1 = [1, Z2] / (Z1 + Z2)

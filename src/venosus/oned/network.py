@@ -146,6 +146,8 @@ class SolverOptions:
     periodic run stops as soon as the largest cycle-to-cycle change of probe pressure falls below it
     (``cycles`` is then the maximum). ``output_interval``: probe sampling (s, at most 1 ms).
     ``initial_pressure``: uniform initial lumen pressure (Pa); default: every vessel at its reference area.
+    ``characteristic_passes``: 1 linearises the end conditions about t^n as Eq. 9.38 does; 2 (default)
+    repeats them about the mean of t^n and that estimate (Eq. 9.25's mean value), second order in time.
     """
 
     cfl: float = 0.9
@@ -156,3 +158,4 @@ class SolverOptions:
     tolerance: float | None = None
     output_interval: float = 1e-3
     initial_pressure: float | None = None
+    characteristic_passes: int = 2

@@ -19,7 +19,7 @@ from numba import njit
 from venosus.oned.boundaries import commit_state, incoming_increment
 from venosus.oned.junctions import solve_junction
 from venosus.oned.kernels import (accept_vessel, area_from_pressure, characteristics,
-                                  maccormack_interior, max_speed_over_dz, outgoing_increment)
+                                  maccormack_interior, max_speed_over_dz, outgoing_increment, pressure)
 from venosus.oned.signals import CONSTANT, FOURIER, GAUSSIAN
 
 OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC, INVERSION = 0, 1, 2, 3, 4, 5
@@ -85,7 +85,7 @@ def _end(off, v, side):
 @njit(cache=True)
 def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             bc_kind, bc_vessel, bc_side, bc_par, bc_state, bc_sig_kind, bc_sig_off, sig_data, bc_vol,
-            j_off, j_vessel, j_side, rho, deltas, frics, cfl, dt_fixed, t, t_stop, max_steps,
+            j_off, j_vessel, j_side, rho, deltas, frics, cfl, dt_fixed, passes, t, t_stop, max_steps,
             info, fval, probe_i, probe_w, out_t, out_rows, out_k):
     """Advance the network from t until t >= t_stop (see the module docstring); returns the new time.
 
@@ -135,33 +135,41 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             maccormack_interior(laws[v], par, tab, off[v], off[v + 1], dt, dz[v], rho, deltas[v],
                                 frics[v], A, q, p, Ah, qh, ph, dpdAh, A1, q1)
         # -- apply the boundary conditions ------------------------------------------------------------
+        # Linearised characteristics (Eqs. 9.38-9.39) first about the state at t^n, then, for
+        # ``passes`` = 2, about the mean of t^n and that first estimate (the mean-value point of
+        # Eq. 9.25), which makes the end update second order in time.
         for b in range(nb):
             v = bc_vessel[b]
             side = bc_side[b]
             i, nbr = _end(off, v, side)
-            dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p, dpdA[i],
-                                                            rho, deltas[v], frics[v])
-            if lam2 >= 0.0 or lam1 <= 0.0:
-                info[0] = SUPERSONIC
-                info[1] = v
-                info[2] = i - off[v]
-                fval[0] = t
-                return t
             g = signal_value(bc_sig_kind[b], sig_data, bc_sig_off[b], t_new)
-            dw_in = incoming_increment(bc_kind[b], side, bc_par[b], bc_state[b], g, dt, p[i], q[i],
-                                       Z1, Z2, dw_out)
-            w1 = dw_in if side == 0 else dw_out
-            w2 = dw_out if side == 0 else dw_in
-            p_new = p[i] + Z1 * w1 - Z2 * w2  # du = R dw, Eq. 9.39
-            q1[i] = q[i] + w1 + w2
-            A1[i] = area_from_pressure(laws[v], par, i, tab, p_new, A[i])
-            if A1[i] <= 0.0:
-                info[0] = INVERSION
-                info[1] = v
-                info[2] = i - off[v]
-                fval[0] = t_new
-                fval[1] = p_new
-                return t
+            Al, ql, dl = A[i], q[i], dpdA[i]
+            for it in range(passes):
+                dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p, Al, ql,
+                                                                dl, rho, deltas[v], frics[v])
+                if lam2 >= 0.0 or lam1 <= 0.0:
+                    info[0] = SUPERSONIC
+                    info[1] = v
+                    info[2] = i - off[v]
+                    fval[0] = t
+                    return t
+                dw_in = incoming_increment(bc_kind[b], side, bc_par[b], bc_state[b], g, dt, p[i], q[i],
+                                           Z1, Z2, dw_out)
+                w1 = dw_in if side == 0 else dw_out
+                w2 = dw_out if side == 0 else dw_in
+                p_new = p[i] + Z1 * w1 - Z2 * w2  # du = R dw, Eq. 9.39
+                q1[i] = q[i] + w1 + w2
+                A1[i] = area_from_pressure(laws[v], par, i, tab, p_new, A[i])
+                if A1[i] <= 0.0:
+                    info[0] = INVERSION
+                    info[1] = v
+                    info[2] = i - off[v]
+                    fval[0] = t_new
+                    fval[1] = p_new
+                    return t
+                Al = 0.5 * (A[i] + A1[i])
+                ql = 0.5 * (q[i] + q1[i])
+                dl = pressure(laws[v], par, i, tab, Al)[1]
             sgn = 1.0 if side == 0 else -1.0
             qin_old = sgn * q[i]
             qin_new = sgn * q1[i]
@@ -172,35 +180,42 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
         # -- connect the junctions --------------------------------------------------------------------
         for k in range(nj):
             m = j_off[k + 1] - j_off[k]
-            for j in range(m):
-                v = j_vessel[j_off[k] + j]
-                side = j_side[j_off[k] + j]
-                i, nbr = _end(off, v, side)
-                dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p,
-                                                                dpdA[i], rho, deltas[v], frics[v])
-                nodes[j] = i
-                jl[j] = laws[v]
-                signs[j] = 1.0 if side == 1 else -1.0
-                dwj[j] = dw_out
-                if side == 0:
-                    lk[j, 0] = -1.0 / (Z1 + Z2)
-                    lk[j, 1] = Z1 / (Z1 + Z2)
-                else:
-                    lk[j, 0] = 1.0 / (Z1 + Z2)
-                    lk[j, 1] = Z2 / (Z1 + Z2)
-                cA[j] = math.sqrt(A[i] * A[i] * dpdA[i] / rho)
-                xj[j] = A[i]
-                xj[m + j] = q[i]
-            conv, its, res = solve_junction(m, nodes[:m], signs[:m], jl[:m], par, tab, rho, A, q, p,
-                                            lk, dwj, cA, xj, work)
-            info[5] = max(info[5], its)
-            fval[4] = max(fval[4], res)
-            if not conv:
-                info[0] = JUNCTION
-                info[3] = k
-                fval[0] = t_new
-                fval[1] = res
-                return t
+            for it in range(passes):
+                for j in range(m):
+                    v = j_vessel[j_off[k] + j]
+                    side = j_side[j_off[k] + j]
+                    i, nbr = _end(off, v, side)
+                    if it == 0:
+                        Al, ql, dl = A[i], q[i], dpdA[i]
+                        xj[j] = A[i]
+                        xj[m + j] = q[i]
+                    else:
+                        Al = 0.5 * (A[i] + xj[j])
+                        ql = 0.5 * (q[i] + xj[m + j])
+                        dl = pressure(laws[v], par, i, tab, Al)[1]
+                    dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p, Al,
+                                                                    ql, dl, rho, deltas[v], frics[v])
+                    nodes[j] = i
+                    jl[j] = laws[v]
+                    signs[j] = 1.0 if side == 1 else -1.0
+                    dwj[j] = dw_out
+                    if side == 0:
+                        lk[j, 0] = -1.0 / (Z1 + Z2)
+                        lk[j, 1] = Z1 / (Z1 + Z2)
+                    else:
+                        lk[j, 0] = 1.0 / (Z1 + Z2)
+                        lk[j, 1] = Z2 / (Z1 + Z2)
+                    cA[j] = math.sqrt(A[i] * A[i] * dpdA[i] / rho)
+                conv, its, res = solve_junction(m, nodes[:m], signs[:m], jl[:m], par, tab, rho, A, q, p,
+                                                lk, dwj, cA, xj, work)
+                info[5] = max(info[5], its)
+                fval[4] = max(fval[4], res)
+                if not conv:
+                    info[0] = JUNCTION
+                    info[3] = k
+                    fval[0] = t_new
+                    fval[1] = res
+                    return t
             for j in range(m):
                 A1[nodes[j]] = xj[j]
                 q1[nodes[j]] = xj[m + j]

@@ -198,7 +198,10 @@ def _wall(s: Section, base: Path):
         file = base / w.string("file")
         table = read_table(file, f"{s.source}: {s.path}.table.file", period=None,
                            columns=("area", "pressure"))
-        law = Tabulated(area=table.t, pressure=table.values, source=str(file))
+        try:
+            law = Tabulated(area=table.t, pressure=table.values, source=str(file))
+        except InputError as exc:
+            raise InputError(f"{s.source}: {s.path}.table.file: {exc}") from None
     w.done()
     s.done()
     return law

@@ -120,6 +120,9 @@ def read_openbf(data: object, path: Path) -> tuple[Network, SolverOptions]:
     inlets = sorted(sources - targets)
     if not inlets:
         raise InputError(f"{src}: network: no inlet node (a node that starts a segment and ends none)")
+    if len(inlets) > 1:
+        raise InputError(f"{src}: network: nodes {', '.join(map(str, inlets))} each start a segment and end "
+                         f"none, but an openBF file has one inlet (inlet_file); connect the others")
     if inlet_file is None:
         raise InputError(f"{src}: inlet_file: missing (required): the inflow file (t, Q) of the "
                          f"inlet node {inlets[0]}")

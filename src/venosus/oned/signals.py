@@ -134,23 +134,23 @@ def read_table(path: Path, source: str, period: float | None = None,
         except ValueError:
             if not rows:
                 continue  # a header line
-            raise InputError(f"{path}: line {lineno}: expected two numbers ({first}, {second}), "
+            raise InputError(f"{source}: {path}: line {lineno}: expected two numbers ({first}, {second}), "
                              f"got '{line}'") from None
         if len(vals) < 2:
-            raise InputError(f"{path}: line {lineno}: expected two columns ({first}, {second}), "
+            raise InputError(f"{source}: {path}: line {lineno}: expected two columns ({first}, {second}), "
                              f"got '{line}'")
         if not all(np.isfinite(vals[:2])):
-            raise InputError(f"{path}: line {lineno}: non-finite value in '{line}'")
+            raise InputError(f"{source}: {path}: line {lineno}: non-finite value in '{line}'")
         rows.append(vals[:2])
         lines.append(lineno)
     if len(rows) < 2:
-        raise InputError(f"{path}: a signal table needs at least two rows, found {len(rows)}")
+        raise InputError(f"{source}: {path}: a table needs at least two rows, found {len(rows)}")
     t = np.array([r[0] for r in rows])
     v = np.array([r[1] for r in rows])
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if bad.size:
         name = "time" if first == "t" else first
-        raise InputError(f"{path}: line {lines[bad[0] + 1]}: {name} must increase; "
+        raise InputError(f"{source}: {path}: line {lines[bad[0] + 1]}: {name} must increase; "
                          f"{first}={t[bad[0] + 1]:g} follows {first}={t[bad[0]]:g} (line {lines[bad[0]]})")
     if period is None:
         period = float(t[-1] - t[0]) if t[-1] > t[0] else None

@@ -151,6 +151,6 @@ def tabulated_law(model: Material, geometry: TubeGeometry, lambda_z: float,
     except ImportError:
         Tabulated = None
     if Tabulated is not None:
-        tab = Tabulated(area=tuple(float(a) for a in pa.A), pressure=tuple(float(x) for x in pa.p),
+        tab = Tabulated(areas=tuple(float(a) for a in pa.A), pressures=tuple(float(x) for x in pa.p),
                         source=source or f"venosus.wall {type(model).__name__}")
     return TabulatedLaw(area=pa.A, pressure=pa.p, compliance=pa.C, tabulated=tab)

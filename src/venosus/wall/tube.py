@@ -16,7 +16,6 @@ stresses and :func:`mean_stress_difference` the wall averages of Eqs. 6.6-6.7.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -156,7 +155,8 @@ def inflate(material: Material, geometry: TubeGeometry, lambda_z: float, p, *, n
 
     A bracket [lo, hi] with p(lo) <= p <= p(hi) is found by marching r_i up in steps of 15 %
     (or around ``guess``, e.g. the previous solution in a fit); then Newton steps with complex-step
-    derivative, bisection where Newton leaves the bracket. Converged when every |delta ri| <
+    derivative, bisection where Newton leaves the bracket. With ``guess`` plain Newton steps are
+    tried first and the bracketed solve is the fallback. Converged when every |delta ri| <
     rtol Ri; raises :class:`ConvergenceError` otherwise or when no bracket exists (e.g. a
     Neo-Hookean limit point below the pressure asked for).
     """
@@ -165,6 +165,15 @@ def inflate(material: Material, geometry: TubeGeometry, lambda_z: float, p, *, n
     target = np.atleast_1d(np.asarray(p, dtype=float))
     shape = target.shape
     target = target.ravel()
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked explicitly below
+        out = _inflate(material, geometry, lambda_z, target, shape, nq, rtol, maxiter, guess)
+    if not (np.all(np.isfinite(out.ri)) and np.isfinite(out.residual)):
+        raise ConvergenceError("tube inflation: the solution is not finite (parameters out of range?)",
+                               iterations=out.iterations, residual=out.residual)
+    return out
+
+
+def _inflate(material, geometry, lambda_z, target, shape, nq, rtol, maxiter, guess):
     Ri = geometry.Ri
 
     def pressure(ri):
@@ -281,7 +290,3 @@ def stress_profile(material: Material, geometry: TubeGeometry, lambda_z: float, 
     return StressProfile(R=R, r=r, sigma_rr=srr, sigma_tt=srr + s[:, 1] - s[:, 0],
                          sigma_zz=srr + s[:, 2] - s[:, 0], p=float(st.p), Fz=float(st.Fz))
 
-
-def with_params(material: Material, **params) -> Material:
-    """Copy of ``material`` with some parameters replaced (convenience for fitting)."""
-    return dataclasses.replace(material, **params)

@@ -73,4 +73,6 @@ def test_tabulated_law_consistent_compliance():
     slope = PchipInterpolator(law.pressure, law.area).derivative()(law.pressure)
     assert np.allclose(slope[1:-1], law.compliance[1:-1], rtol=0.03)
     if law.tabulated is not None:  # the 1D solver's object, when that part is installed
-        assert np.allclose(law.tabulated.area, law.area) and np.allclose(law.tabulated.pressure, law.pressure)
+        import dataclasses
+        areas, pressures = (getattr(law.tabulated, f.name) for f in dataclasses.fields(law.tabulated)[:2])
+        assert np.allclose(areas, law.area) and np.allclose(pressures, law.pressure)

@@ -122,18 +122,6 @@ def update_pressure(law, par, tab, A, p, dpdA, lo, hi):
         p[i], dpdA[i] = pressure(law, par, i, tab, A[i])
 
 
-@njit(cache=True)
-def max_speed_over_dz(law, par, tab, A, q, dpdA, lo, hi, dz, rho, delta):
-    """max over nodes of (|lambda|max / dz), the CFL rate of one vessel."""
-    m = 0.0
-    for i in range(lo, hi):
-        lam1, lam2, _, _ = characteristics(A[i], q[i], dpdA[i], rho, delta)
-        r = max(abs(lam1), abs(lam2)) / dz
-        if r > m:
-            m = r
-    return m
-
-
 @njit(cache=True, fastmath=FAST)
 def maccormack_interior(law, par, tab, lo, hi, dt, dz, rho, delta, fric,
                         A, q, p, Ah, qh, ph, dpdAh, A1, q1):

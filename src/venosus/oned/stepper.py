@@ -18,8 +18,8 @@ from numba import njit
 
 from venosus.oned.boundaries import commit_state, incoming_increment
 from venosus.oned.junctions import solve_junction
-from venosus.oned.kernels import (accept_vessel, area_from_pressure, characteristics,
-                                  maccormack_interior, max_speed_over_dz, outgoing_increment, pressure)
+from venosus.oned.kernels import (accept_vessel, area_from_pressure, cfl_rate, characteristics,
+                                  maccormack_interior, outgoing_increment, pressure)
 from venosus.oned.signals import CONSTANT, FOURIER, GAUSSIAN
 
 OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC, INVERSION = 0, 1, 2, 3, 4, 5
@@ -114,8 +114,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
     _sample(probe_i, probe_w, p, q, A, before)
     rate = 0.0
     for v in range(nv):
-        rate = max(rate, max_speed_over_dz(laws[v], par, tab, A, q, dpdA, off[v], off[v + 1],
-                                           dz[v], rho, deltas[v]))
+        rate = max(rate, cfl_rate(A, q, dpdA, off[v], off[v + 1], dz[v], rho, deltas[v]))
     while t < t_stop and steps < max_steps:
         # -- time step from the CFL condition (or check a fixed one) --------------------------------
         if dt_fixed > 0.0:
@@ -205,7 +204,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                     else:
                         lk[j, 0] = 1.0 / (Z1 + Z2)
                         lk[j, 1] = Z2 / (Z1 + Z2)
-                    cA[j] = math.sqrt(A[i] * A[i] * dpdA[i] / rho)
+                    cA[j] = A[i] * math.sqrt(A[i] * dpdA[i] / rho)  # c A, the flow scale
                 conv, its, res = solve_junction(m, nodes[:m], signs[:m], jl[:m], par, tab, rho, A, q, p,
                                                 lk, dwj, cA, xj, work)
                 info[5] = max(info[5], its)

@@ -107,7 +107,7 @@ class Exponential:
 
 @dataclass(frozen=True)
 class Tabulated:
-    """A tabulated law: increasing lumen ``area`` (m^2) and transmural ``pressure`` (Pa).
+    """A tabulated law: increasing lumen ``areas`` (m^2) and transmural ``pressures`` (Pa).
 
     The table is used in dimensionless form x = A/A_ref -> p, where A_ref is the table's area at zero
     pressure (interpolated), so that on a tapered vessel the law scales with the local reference area
@@ -115,8 +115,8 @@ class Tabulated:
     table the law continues linearly with the end slopes. ``source`` names where the table came from.
     """
 
-    area: tuple
-    pressure: tuple
+    areas: tuple
+    pressures: tuple
     source: str = "table"
     _x: np.ndarray = field(init=False, repr=False, compare=False)
     _p: np.ndarray = field(init=False, repr=False, compare=False)
@@ -125,8 +125,8 @@ class Tabulated:
     def __post_init__(self):
         from scipy.interpolate import PchipInterpolator
 
-        A = np.asarray(self.area, dtype=float)
-        p = np.asarray(self.pressure, dtype=float)
+        A = np.asarray(self.areas, dtype=float)
+        p = np.asarray(self.pressures, dtype=float)
         if A.ndim != 1 or A.shape != p.shape or len(A) < 3:
             raise InputError(f"{self.source}: a tabulated wall law needs >= 3 matching (area, pressure) "
                              f"points, got {A.shape} and {p.shape}")
@@ -151,7 +151,7 @@ class Tabulated:
     def from_callable(cls, fn, A_min: float, A_max: float, samples: int = 257, source: str = "callable"):
         """Sample a callable transmural pressure ``fn(A)`` on [A_min, A_max]."""
         A = np.linspace(A_min, A_max, samples)
-        return cls(area=tuple(A), pressure=tuple(float(fn(a)) for a in A), source=source)
+        return cls(areas=tuple(A), pressures=tuple(float(fn(a)) for a in A), source=source)
 
     def _eval(self, x):
         """Cubic Hermite evaluation on the uniform resampled grid (same formula as the kernel)."""

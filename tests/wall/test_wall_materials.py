@@ -84,15 +84,18 @@ def test_eq_8_12_naming_is_the_same_energy():
 
 
 def test_hgo_is_two_family_dispersion():
-    """HGO (weight 1 each) equals the two-family fiber model (weights 1/2) with doubled k1."""
+    """HGO (weight 1 per family) equals two families of weight 1/2 with doubled k1."""
+    from venosus.wall.materials import FiberFamilies
+
     C = _C(4)
     h = hgo(1.0, 2.0, 3.0, 0.4)
-    f = FiberDispersion(c1=1.0, k1=4.0, k2=3.0, alpha=0.4, N=2, mirrored=True)
-    # N = 2 families sit at 0 and 90 deg, so compare with explicit families instead
-    from venosus.wall.materials import FiberFamilies
     g = FiberFamilies(c1=1.0, k1=4.0, k2=3.0, angles=(0.4, -0.4), weights=(0.5, 0.5))
     assert h.energy(C) == pytest.approx(g.energy(C), rel=1e-14)
-    assert f.N == 2 and np.isclose(np.sum(f._dist[1]), 1.0)
+    assert np.allclose(h.stress(C), g.stress(C), rtol=1e-13)
+    # and the dispersion model concentrated (small beta) on +/- alpha, alpha on the 1-deg grid, is HGO
+    f2 = FiberDispersion(c1=1.0, k1=4.0, k2=3.0, alpha=np.radians(23.0), beta=1e-5, N=180)
+    h2 = hgo(1.0, 2.0, 3.0, np.radians(23.0))
+    assert f2.energy(C) == pytest.approx(h2.energy(C), rel=1e-10)
 
 
 def test_fiber_weights_decisions_notes_item_2():

@@ -96,21 +96,21 @@ def _residual(m, nodes, signs, laws, par, tab, rho, pn, qn, lk, dw, qs, ps, x, F
 
 
 @njit(cache=True)
-def solve_junction(m, nodes, signs, laws, par, tab, rho, A, q, p, lk, dw, cA, x, work):
+def solve_junction(m, nodes, signs, laws, par, tab, rho, A, q, p, lk, dw, cA, x, work, J):
     """Newton's method for one junction; ``x`` holds the initial guess and returns the solution.
 
     Returns (converged, iterations, residual). ``cA`` holds c*A per end (flow scales), ``lk`` the
-    left eigenvector of each end's leaving characteristic, ``dw`` its extrapolated increment.
+    left eigenvector of each end's leaving characteristic, ``dw`` its extrapolated increment;
+    ``work`` (7 rows) and ``J`` (2m x 2m or larger) are scratch space.
     """
     n = 2 * m
     F = work[0, :n]
     dx = work[1, :n]
     xt = work[2, :n]
     Ft = work[3, :n]
-    J = np.empty((n, n))
-    pn = np.empty(m)
-    qn = np.empty(m)
-    qs = np.empty(m + 1)
+    pn = work[4, :m]
+    qn = work[5, :m]
+    qs = work[6, :m + 1]
     cmax = 0.0
     for j in range(m):
         pn[j] = p[nodes[j]]

@@ -205,9 +205,9 @@ class Simulation:
                 written = filled
                 if progress is not None:
                     progress(min(1.0, (written - 1) / n_out))
-                if n_cycle and (written - 1) % n_cycle == 0 and written > 1:
-                    k = written - 1
-                    done_cycles = k // n_cycle
+                while n_cycle and (done_cycles + 1) * n_cycle <= written - 1:
+                    done_cycles += 1
+                    k = done_cycles * n_cycle
                     if done_cycles >= 2 and names:
                         pa = rows[k - n_cycle + 1:k + 1, 0::3]
                         pb = rows[k - 2 * n_cycle + 1:k - n_cycle + 1, 0::3]
@@ -215,6 +215,8 @@ class Simulation:
                         if o.tolerance is not None and changes[-1] < o.tolerance:
                             converged, last = True, k
                             break
+                if converged:
+                    break
         finally:
             if writer is not None:
                 writer.flush()

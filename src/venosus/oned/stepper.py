@@ -99,7 +99,8 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
     mmax = 1
     for k in range(nj):
         mmax = max(mmax, j_off[k + 1] - j_off[k])
-    work = np.empty((4, 2 * mmax))
+    work = np.empty((7, 2 * mmax + 1))
+    Jw = np.empty((2 * mmax, 2 * mmax))
     xj = np.empty(2 * mmax)
     lk = np.empty((mmax, 2))
     dwj = np.empty(mmax)
@@ -206,7 +207,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                         lk[j, 1] = Z2 / (Z1 + Z2)
                     cA[j] = A[i] * math.sqrt(A[i] * dpdA[i] / rho)  # c A, the flow scale
                 conv, its, res = solve_junction(m, nodes[:m], signs[:m], jl[:m], par, tab, rho, A, q, p,
-                                                lk, dwj, cA, xj, work)
+                                                lk, dwj, cA, xj, work, Jw)
                 info[5] = max(info[5], its)
                 fval[4] = max(fval[4], res)
                 if not conv:

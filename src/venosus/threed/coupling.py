@@ -1,9 +1,10 @@
 """Lumped (0D) ends on the 3D faces, from :mod:`venosus.lumped` (Eqs. 8.17-8.18, Appendix).
 
 A :class:`LumpedEnd` wraps one lumped block and its state. Within a time step the fluid solver asks
-for the face pressure at the new time level for the current iterate's face flow (``pressure``,
-which does not change the state); once the step has converged, ``accept`` advances the state with
-the converged flow. Flows are converted between the 3D convention (outward from the fluid domain)
+for the coefficients of the face pressure at the new time level, ``P = a + b Q_out`` (``coefficients``,
+exact for every block because each step is affine in the flow, :func:`venosus.lumped.linearise`;
+the state does not change), and couples them implicitly; once the step has converged, ``accept``
+advances the state with the converged flow. Flows are converted between the 3D convention (outward from the fluid domain)
 and the block's: into the block for ``Resistance`` / ``Windkessel3`` (outlets), out of the
 compartment into the vessel for ``UVCompartment`` (the IUV inlet), Sec. 8.2.2.
 
@@ -39,6 +40,11 @@ class LumpedEnd:
             return {}
         f = self.forcing(t_new)
         return {"q0_new": f} if isinstance(self.block, lumped.UVCompartment) else {"p_out_new": f}
+
+    def coefficients(self, t_new: float, dt: float, P3: float = 0.0, A: float = 1.0) -> tuple[float, float]:
+        """``(a, b)`` with face pressure ``a + b q_out`` at t_new for the outward face flow ``q_out``."""
+        a, b = lumped.linearise(self._params(P3, A), self.state, dt, **self._kw(t_new))
+        return a, self.sign * b
 
     def pressure(self, q_out: float, t_new: float, dt: float, P3: float = 0.0, A: float = 1.0) -> float:
         """Face pressure at t_new for the outward face flow ``q_out`` (state unchanged)."""

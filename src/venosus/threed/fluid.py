@@ -1,4 +1,4 @@
-"""Incompressible Navier-Stokes with uniform pressures on the end faces (Eqs. 8.10-8.11, 8.17-8.18).
+"""Incompressible Navier-Stokes with lumped pressures on the end faces (Eqs. 8.10-8.11, 8.17-8.18).
 
 Discretisation: Taylor-Hood P2-P1 (inf-sup stable) on a (second-order) tetrahedral mesh, backward
 Euler in time, and per time step a Picard (fixed-point) iteration on the convective velocity::
@@ -8,17 +8,22 @@ Euler in time, and per time step a Picard (fixed-point) iteration on the convect
 
 (ALE-ready: ``u_g`` is the grid velocity of Eq. 8.10, zero for rigid walls; the FSI issue moves the
 mesh and sets it). The natural condition on each end face is ``mu du/dn - p n = -P_i n``: a uniform
-pressure P_i (Eq. 8.17). The face pressures come from a callback (the lumped models) evaluated with
-the face flows ``Q_i*`` and mean pressures ``P_i*`` of the latest iterate, every iteration (thesis
-Appendix), with Aitken relaxation. The step has converged when the relative velocity update and the
-face-pressure update are below ``rtol``; otherwise :class:`~venosus.errors.ConvergenceError`.
-Backflow stabilisation ``beta rho/2 |w.n|_- (u, v)`` on outlet faces keeps flow reversal stable.
+pressure P_i (Eq. 8.17). Backflow stabilisation ``beta rho/2 |w.n|_- (u, v)`` on outlet faces keeps
+flow reversal stable.
 
-Each Picard iteration solves the coupled P2-P1 system with a direct solver (MUMPS). That is
-robust and exact but costly on the finer grids (see docs/threed.md): an incremental
-pressure-correction sweep iterated to convergence was tried first and converged far too slowly
-(rate about 0.9 per sweep in a tube), and a block-preconditioned Krylov solver is the planned
-replacement.
+Implicit lumped coupling. Every lumped block of :mod:`venosus.lumped` gives, for one backward-Euler
+step, ``P_i = a_i + b_i Q_i`` exactly (:func:`venosus.lumped.linearise`), with ``Q_i`` the outward face
+flow. ``ends(Q, P3) -> {face: (a, b)}`` supplies these coefficients every Picard iteration from the
+latest face flows ``Q*`` and mean pressures ``P*`` (Eq. 8.18: the characteristic impedance may
+depend on ``P*``, Eq. 8.25). Within an iteration the discrete problem is linear, so its solution for
+face pressures ``P`` is ``x(P) = x0 + sum_i (P_i - P0_i) y_i`` where ``y_i`` solves the system for a unit
+pressure on face i; the face flows are ``Q = Q0 + G (P - P0)`` with ``G_ji = Q_j(y_i)``. The coupled
+face pressures then solve the 3 x 3 system ``(I - diag(b) G) P = a + diag(b) (Q0 - G P0)`` (a Newton
+step on the interface, exact when ``G`` is current; the direct solver refreshes ``G`` every
+iteration from its factorisation, the Krylov solver every ``jacobian_every`` steps, which makes it
+an interface quasi-Newton method). A step has converged when the relative velocity update and the
+relative interface residual ``P - (a + b Q)`` are below ``rtol``; otherwise
+:class:`~venosus.errors.ConvergenceError`. Linear solvers: :mod:`venosus.threed.linsolve`.
 """
 
 from __future__ import annotations
@@ -34,9 +39,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
-
-_DEBUG = False
-_AITKEN = True
+from venosus.threed import linsolve
 
 
 @dataclass(frozen=True)
@@ -45,17 +48,21 @@ class FluidParams:
     mu: float = 4.0e-3      # Pa s (4.0 cP)
     dt: float = 5.0e-3      # s (Sec. 8.2.2)
     beta: float = 1.0       # backflow stabilisation factor
-    rtol: float = 1e-5      # nonlinear tolerance (relative update)
-    max_iter: int = 60
+    rtol: float = 1e-5      # nonlinear tolerance (relative velocity update and interface residual)
+    max_iter: int = 40
     quadrature_degree: int = 4
-    ksp_rtol: float = 1e-9
+    solver: str = "direct"  # "direct" (MUMPS) or "krylov" (FGMRES + Schur field split, GAMG)
+    ksp_rtol: float = 1e-8  # Krylov only
+    ksp_max_it: int = 400   # Krylov only
+    jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
+    newton: bool = True     # Newton linearisation of the convection; False: Picard (Oseen)
 
-
-def _check(ksp, what):
-    reason = ksp.getConvergedReason()
-    if reason <= 0:
-        raise ConvergenceError(f"{what}: Krylov solver failed (reason {reason})",
-                               iterations=ksp.getIterationNumber(), residual=ksp.getResidualNorm())
+    def __post_init__(self):
+        if self.solver not in linsolve.SOLVERS:
+            raise InputError(f"solver {self.solver!r}: expected one of {linsolve.SOLVERS}")
+        for name in ("rho", "mu", "dt", "rtol", "ksp_rtol"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"fluid parameter {name} must be > 0, got {getattr(self, name)}")
 
 
 class NavierStokes:
@@ -115,6 +122,8 @@ class NavierStokes:
              + rho * ufl.inner(ufl.dot(ufl.grad(u), w), v) * dx
              + mu * ufl.inner(ufl.grad(u), ufl.grad(v)) * dx
              - p * ufl.div(v) * dx - q * ufl.div(u) * dx)
+        if params.newton:  # + the linearised rest of (u . grad) u about u^k
+            F += rho * ufl.inner(ufl.dot(ufl.grad(self.u_k), u - self.u_k), v) * dx
         for k, t in faces.items():
             F += self.P[k] * ufl.inner(n, v) * ds(t)
         for k in outlets:
@@ -123,19 +132,33 @@ class NavierStokes:
         self.a, self.L = fem.form(ufl.lhs(F)), fem.form(ufl.rhs(F))
         self.A = petsc.create_matrix(self.a)
         self.b = petsc.create_vector(W)
-        self.ksp = PETSc.KSP().create(comm)
-        self.ksp.setOperators(self.A)
-        self.ksp.setType("preonly")
-        self.ksp.getPC().setType("lu")
-        self.ksp.getPC().setFactorSolverType("mumps")
-        self.ksp.setOptionsPrefix("ns_")
-        self.ksp.setFromOptions()
+        self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it)
+        self._schur = None
+        if params.solver == "krylov":  # pressure Laplacian (zero on the pressure faces) and mass
+            face_facets = np.concatenate([facet_tags.find(t) for t in faces.values()])
+            p_dofs = fem.locate_dofs_topological((W.sub(1), self.Q), fdim, face_facets)
+            bc_p = fem.dirichletbc(fem.Function(self.Q), p_dofs, W.sub(1))
+            K = petsc.assemble_matrix(fem.form(ufl.inner(ufl.grad(p), ufl.grad(q)) * dx), bcs=[bc_p])
+            M = petsc.assemble_matrix(fem.form(p * q * dx))
+            K.assemble(), M.assemble()
+            self._schur = (K, M)
 
         self._flux = {k: fem.form(ufl.dot(self.u_k, n) * ds(t)) for k, t in faces.items()}
         self._parea = {k: fem.form(self.p_k * ds(t)) for k, t in faces.items()}
         self._area = {k: self._assemble(fem.form(fem.Constant(mesh, 1.0) * ds(t))) for k, t in faces.items()}
+        # f_k . x = outward flow through face k of the mixed vector x; -f_k is the load of P_k = 1
+        self._fvec = {}
+        for k, t in faces.items():
+            f = petsc.assemble_vector(fem.form(ufl.inner(v, n) * ds(t)))
+            f.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
+            self._fvec[k] = f
+        self._y = {k: self.b.duplicate() for k in faces}
+        self._G = None
+        self._steps_since_G = 0
+        self.face_pressure = {k: 0.0 for k in faces}
         self.t = 0.0
         self.last_iterations = 0
+        self.linear_iterations = 0  # Krylov iterations of the last step (all solves)
 
     # -- face quantities (Eq. 8.18) ------------------------------------------------------------
     def _assemble(self, form) -> float:
@@ -158,78 +181,103 @@ class NavierStokes:
         return self._assemble(self._parea[name]) / self._area[name]
 
     # -- one time step ------------------------------------------------------------------------
-    def _solve(self) -> PETSc.Vec:
-        """One Picard iteration: assemble and solve the linearised system; return the new velocity."""
-        A, b = self.A, self.b
-        A.zeroEntries()
-        petsc.assemble_matrix(A, self.a, bcs=self.bcs)
-        A.assemble()
+    def _assemble_matrix(self):
+        self.A.zeroEntries()
+        petsc.assemble_matrix(self.A, self.a, bcs=self.bcs)
+        self.A.assemble()
+
+    def _linear_solve(self, rhs: PETSc.Vec, x: PETSc.Vec, what: str) -> None:
+        if self._schur is not None:  # first solve: the Schur preconditioner needs the assembled A
+            linsolve.attach_schur(self.ksp, self.W, *self._schur, lambda: self.params.rho / self.k_dt.value,
+                                  self.params.mu)
+            self._schur = None
+        self.ksp.solve(rhs, x)
+        self.linear_iterations += linsolve.check(self.ksp, f"t = {self.t:.4f} s: {what} ({self.params.solver})")
+
+    def _refresh_jacobian(self) -> None:
+        """Unit-pressure responses y_i and the interface Jacobian G_ji = Q_j(y_i)."""
+        names = list(self.faces)
+        rhs = self.b.duplicate()
+        for k in names:
+            self._fvec[k].copy(rhs)
+            rhs.scale(-1.0)
+            petsc.set_bc(rhs, self.bcs)
+            self._linear_solve(rhs, self._y[k], f"unit-pressure response of face {k}")
+        rhs.destroy()
+        self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
+        self._steps_since_G = 0
+
+    def _solve_rhs(self) -> None:
+        b = self.b
         with b.localForm() as loc:
             loc.set(0)
         petsc.assemble_vector(b, self.L)
         petsc.apply_lifting(b, [self.a], [self.bcs])
         b.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
         petsc.set_bc(b, self.bcs)
-        self.ksp.solve(b, self.w_h.x.petsc_vec)
-        _check(self.ksp, "Navier-Stokes linear solve (MUMPS)")
-        self.w_h.x.scatter_forward()
-        u_new = self.u_k.x.petsc_vec.duplicate()
-        u_new.array[:] = self.w_h.x.array[self._v_map][: len(u_new.array)]
-        self.p_k.x.array[:] = self.w_h.x.array[self._p_map]
-        return u_new
+        self._linear_solve(b, self.w_h.x.petsc_vec, "Navier-Stokes linear solve")
 
-    def step(self, pressures: Callable[[dict, dict], dict], dt: float | None = None) -> int:
-        """Advance one time step. ``pressures(Q, P3D) -> {face: P}`` gives the face pressures at the
-        new time level for the face flows Q* (outward, m^3/s) and mean pressures P* of the latest
-        iterate (the lumped models). Returns the number of nonlinear iterations."""
+    def _split(self) -> None:
+        self.w_h.x.scatter_forward()
+        self.u_k.x.array[:] = self.w_h.x.array[self._v_map]
+        self.p_k.x.array[:] = self.w_h.x.array[self._p_map]
+
+    def step(self, ends: Callable[[dict, dict], dict], dt: float | None = None) -> int:
+        """Advance one time step. ``ends(Q, P3) -> {face: (a, b)}`` gives, for the outward face flows
+        ``Q*`` (m^3/s) and mean face pressures ``P*`` (Pa) of the latest iterate, the coefficients of
+        the face pressure at the new time level, ``P = a + b Q`` (a prescribed pressure has b = 0).
+        Returns the number of nonlinear iterations."""
         prm = self.params
         if dt is not None:
             self.k_dt.value = dt
         names = list(self.faces)
+        krylov = prm.solver == "krylov"
         self.u_k.x.array[:] = self.u_n.x.array
-        P_old = None
-        omega, r_prev = getattr(self, '_omega', 0.5), None
-        res_u = res_p = np.inf
+        P = np.array([self.face_pressure[k] for k in names], dtype=float)
+        self.linear_iterations = 0
+        refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
+                   or self.last_iterations > 6)
+        res_u = res_c = np.inf
         for it in range(1, prm.max_iter + 1):
-            Q = {k: self.flow(k) for k in names}
-            P3 = {k: self.mean_pressure(k) for k in names}
-            P_target = np.array([pressures(Q, P3)[k] for k in names], dtype=float)
-            if P_old is None:
-                P_apply = P_target
-            else:  # Aitken relaxation of the face-pressure fixed point
-                r = P_target - P_old
-                if r_prev is not None and np.dot(r - r_prev, r - r_prev) > 0:
-                    omega = -omega * np.dot(r_prev, r - r_prev) / np.dot(r - r_prev, r - r_prev)
-                    omega = float(np.clip(omega, 0.1, 1.0))
-                P_apply = P_old + (omega if (it > 2 and _AITKEN) else 1.0) * r
-                r_prev = r
-            for k, val in zip(names, P_apply):
+            self._assemble_matrix()
+            if krylov:
+                self.ksp.getPC().setReusePreconditioner(it > 1)
+            if refresh:
+                self._refresh_jacobian()
+                refresh = not krylov
+            u_old = self.u_k.x.petsc_vec.copy()
+            for k, val in zip(names, P):
                 self.P[k].value = val
-            u_new = self._solve()
-            du = u_new.copy()
-            du.axpy(-1.0, self.u_k.x.petsc_vec)
-            scale = max(u_new.norm(), 1e-30)
-            res_u = du.norm() / scale
-            p_scale = max(np.max(np.abs(P_apply)), 1e-12) if P_old is None else max(np.max(np.abs(P_apply)), 1e-3)
-            res_p = 0.0 if P_old is None else float(np.max(np.abs(P_apply - P_old))) / p_scale
-            u_new.copy(self.u_k.x.petsc_vec)
-            self.u_k.x.scatter_forward()
-            u_new.destroy()
-            du.destroy()
-            if not (np.isfinite(res_u) and np.isfinite(res_p)):
+            self._solve_rhs()
+            x = self.w_h.x.petsc_vec
+            self._split()
+            Q0 = np.array([self._fvec[k].dot(x) for k in names])
+            P3 = {k: self.mean_pressure(k) for k in names}
+            coef = ends(dict(zip(names, Q0)), P3)
+            a = np.array([coef[k][0] for k in names], dtype=float)
+            bq = np.array([coef[k][1] for k in names], dtype=float)
+            r = P - (a + bq * Q0)
+            dP = np.linalg.solve(np.eye(len(names)) - bq[:, None] * self._G, -r)
+            for k, d in zip(names, dP):
+                x.axpy(d, self._y[k])
+            P = P + dP
+            self._split()
+            u_old.axpy(-1.0, self.u_k.x.petsc_vec)
+            res_u = u_old.norm() / max(self.u_k.x.petsc_vec.norm(), 1e-30)
+            res_c = float(np.max(np.abs(r))) / max(float(np.max(np.abs(P))), 1e-3)
+            u_old.destroy()
+            if not (np.isfinite(res_u) and np.isfinite(res_c)):
                 raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
                                        residual=float("nan"))
-            P_old = P_apply
-            if _DEBUG:
-                print(f'  it {it} du {res_u:.2e} dP {res_p:.2e} omega {omega:.2f} P {P_apply}', flush=True)
-            if it > 1 and res_u < prm.rtol and res_p < prm.rtol:
+            if it > 1 and res_u < prm.rtol and res_c < prm.rtol:
                 break
         else:
             raise ConvergenceError(
                 f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
-                f"(velocity update {res_u:.2e}, face-pressure update {res_p:.2e}, tol {prm.rtol:.0e})",
-                iterations=prm.max_iter, residual=max(res_u, res_p))
-        self._omega = omega
+                f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
+                iterations=prm.max_iter, residual=max(res_u, res_c))
+        self.face_pressure = dict(zip(names, P.tolist()))
+        self._steps_since_G += 1
         self.u_n.x.array[:] = self.u_k.x.array
         self.t += float(self.k_dt.value)
         self.last_iterations = it

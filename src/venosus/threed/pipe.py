@@ -127,18 +127,19 @@ def _solver(comm, case: PipeCase, params):
     return data, ns, end, mid
 
 
-def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 1e-8, max_steps: int = 100) -> dict:
+def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 1e-8, max_steps: int = 100,
+               solver: str = "direct") -> dict:
     """March to the steady state; return the summary (computed, exact and relative errors)."""
     from venosus.errors import ConvergenceError
     from venosus.threed.fluid import FluidParams
 
-    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt)
+    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver)
     data, ns, end, mid = _solver(comm, case, params)
     change = np.inf
     for n in range(max_steps):
         t_new = ns.t + dt
         old = ns.u_n.x.petsc_vec.copy()
-        ns.step(lambda Q, P3: {"in": case.P_in, "out": end.pressure(Q["out"], t_new, dt)})
+        ns.step(lambda Q, P3: {"in": (case.P_in, 0.0), "out": end.coefficients(t_new, dt)})
         end.accept(ns.flow("out"), t_new, dt)
         old.axpy(-1.0, ns.u_n.x.petsc_vec)
         change = old.norm() / max(ns.u_n.x.petsc_vec.norm(), 1e-30)
@@ -152,22 +153,24 @@ def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 
     dp = ns.mean_pressure("in") - ns.mean_pressure("out")
     q_exact = case.P_in / (case.R_hp + case.R_out)
     dp_exact = case.R_hp * q_exact
-    return {"case": "steady", "cells": data.mesh.topology.index_map(3).size_global, "mesh_size_m": case.h,
+    return {"case": "steady", "solver": solver, "cells": data.mesh.topology.index_map(3).size_global, "mesh_size_m": case.h,
             "steps": n + 1, "h": m["h"], "h_exact": 0.5, "dp_Pa": dp, "dp_exact_Pa": dp_exact,
             "Q_ml_min": ns.flow("out") * 6e7, "Q_exact_ml_min": q_exact * 6e7,
             "err_h": abs(m["h"] - 0.5) / 0.5, "err_dp": abs(dp - dp_exact) / dp_exact,
             "err_Q": abs(ns.flow("out") - q_exact) / q_exact}
 
 
-def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80, periods: float = 1.0) -> dict:
+def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80, periods: float = 1.0,
+                  solver: str = "direct") -> dict:
     """Start from the exact periodic solution at t = 0 and integrate ``periods`` periods; compare
-    Q, dp and h(t) with the exact ones. Errors are max-norms relative to the amplitude scale."""
-    from dolfinx import fem
-
+    Q, dp and h(t) with the exact ones, and the mid-section profile u(r) at the last step with the
+    Womersley profile. ``err_h`` is the max-norm of h(t) - h_exact(t) relative to the mean of h_exact;
+    ``err_dp`` and ``err_Q`` are max-norms relative to the peak-to-peak range of the exact history;
+    ``err_profile`` the max-norm relative to the exact centreline velocity."""
     from venosus.threed.fluid import FluidParams
 
     dt = case.period / steps_per_period
-    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt)
+    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver)
     data, ns, end, mid = _solver(comm, case, params)
     ns.u_n.interpolate(lambda x: np.vstack([womersley_profile(case, np.hypot(x[1], x[2]), 0.0),
                                             0 * x[0], 0 * x[0]]))
@@ -177,7 +180,7 @@ def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80,
     for n in range(int(round(periods * steps_per_period))):
         t_new = ns.t + dt
         p_in = case.P_in + case.P1 * np.sin(case.omega * t_new)
-        ns.step(lambda Qf, P3: {"in": p_in, "out": end.pressure(Qf["out"], t_new, dt)})
+        ns.step(lambda Qf, P3: {"in": (p_in, 0.0), "out": end.coefficients(t_new, dt)})
         end.accept(ns.flow("out"), t_new, dt)
         m = mid.measure(ns.u_n)
         t.append(ns.t), Q.append(m["Q"]), h.append(m["h"])
@@ -185,8 +188,12 @@ def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80,
     t, Q, dp, h = map(np.asarray, (t, Q, dp, h))
     qe, ue, dpe = womersley(case, t)
     he = qe / (np.pi * case.R**2 * ue)
-    _ = fem
-    return {"case": "womersley", "cells": data.mesh.topology.index_map(3).size_global, "alpha": case.alpha,
+    un = mid.normal_velocity(ns.u_n)
+    r = np.hypot(*mid.coords.T)
+    inside = np.isfinite(un) & (r < 0.95 * case.R)  # away from the polygonal/curved wall of the sampler
+    ue_r = womersley_profile(case, r[inside], t[-1])
+    return {"case": "womersley", "cells": data.mesh.topology.index_map(3).size_global, "alpha": float(case.alpha),
+            "solver": solver, "err_profile": float(np.max(np.abs(un[inside] - ue_r)) / ue[-1]),
             "steps_per_period": steps_per_period, "h": float(np.mean(h)), "h_exact": float(np.mean(he)),
             "dp_Pa": float(np.max(dp) - np.min(dp)), "dp_exact_Pa": float(np.max(dpe) - np.min(dpe)),
             "err_h": float(np.max(np.abs(h - he)) / np.mean(he)),

@@ -1,0 +1,119 @@
+"""Linear solvers for the P2-P1 Navier-Stokes (Oseen/Newton) systems of :mod:`venosus.threed.fluid`.
+
+Two interchangeable choices, both checked for convergence on every solve:
+
+* ``"direct"``: MUMPS LU. Exact and robust, but its cost grows steeply with the grid (see
+  ``shared/notes/3d-stack-probes.md``).
+* ``"krylov"``: FGMRES right-preconditioned by a Schur-complement field split (lower factorisation):
+  the velocity block by block-Jacobi ILU(0) (one block per rank), the Schur complement ``S = -B A^-1 B^T`` by the
+  Cahouet-Chabard approximation of unsteady Stokes flow,
+  ``S^-1 ~ -(rho/dt K_p^-1 + mu M_p^-1)``, with the P1 pressure Laplacian ``K_p`` (zero on the
+  pressure faces, where the traction condition fixes the pressure level) by one GAMG cycle and the
+  pressure mass matrix ``M_p`` by its diagonal. The velocity preconditioner is built at the first
+  nonlinear iteration of a step and reused for the rest of the step; ``K_p`` and ``M_p`` are fixed.
+  Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
+  mass term ``rho/dt`` (its condition number is about ``1 + mu dt / (rho h^2)``, i.e. small down
+  to h ~ 0.1 mm), so ILU(0) is already spectrally good there; GAMG with its default Chebyshev/Jacobi
+  smoother failed on this non-symmetric block (no convergence in 400 iterations on the Womersley
+  tube, iteration counts growing step by step) -- it stays available as
+  ``-ns_fieldsplit_u_pc_type gamg``.
+
+The options prefix is ``ns_``: any PETSc option can be overridden (``-ns_ksp_rtol``,
+``-ns_fieldsplit_u_pc_type`` ...).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from petsc4py import PETSc
+
+from venosus.errors import ConvergenceError, InputError
+
+SOLVERS = ("direct", "krylov")
+
+
+def check(ksp: PETSc.KSP, what: str) -> int:
+    """Raise :class:`ConvergenceError` unless ``ksp`` converged; return its iteration count."""
+    reason = ksp.getConvergedReason()
+    if reason <= 0:
+        raise ConvergenceError(f"{what}: linear solver failed (KSP reason {reason})",
+                               iterations=ksp.getIterationNumber(), residual=ksp.getResidualNorm())
+    return ksp.getIterationNumber()
+
+
+def _owned_is(W, sub: int, comm) -> PETSc.IS:
+    """Global PETSc indices of the owned dofs of sub-space ``sub`` of the mixed space ``W``."""
+    _, local = W.sub(sub).collapse()
+    imap, bs = W.dofmap.index_map, W.dofmap.index_map_bs
+    local = np.asarray(local, dtype=np.int64)
+    owned = local[local < imap.size_local * bs]
+    return PETSc.IS().createGeneral(np.sort(owned + imap.local_range[0] * bs).astype(PETSc.IntType), comm=comm)
+
+
+class CahouetChabard:
+    """PETSc ``python`` preconditioner for the Schur complement: ``y = -(rho/dt K^-1 x + mu M^-1 x)``."""
+
+    def __init__(self, K: PETSc.Mat, M: PETSc.Mat, rho_dt, mu: float):
+        self.rho_dt, self.mu = rho_dt, mu
+        comm = K.getComm()
+        self.kK = PETSc.KSP().create(comm)
+        self.kK.setOperators(K)
+        self.kK.setType("preonly")
+        self.kK.getPC().setType("gamg")
+        self.kK.setOptionsPrefix("ns_cc_K_")
+        self.kK.setFromOptions()
+        self.diag = M.getDiagonal()
+        self.diag.reciprocal()
+        self.tmp = self.diag.duplicate()
+
+    def apply(self, pc, x, y):
+        self.kK.solve(x, y)
+        y.scale(-float(self.rho_dt()))
+        self.tmp.pointwiseMult(self.diag, x)
+        y.axpy(-self.mu, self.tmp)
+
+
+def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int) -> PETSc.KSP:
+    """The KSP for the mixed system matrix ``A`` (not yet assembled); ``krylov`` needs
+    :func:`attach_schur` after the first assembly of ``A``."""
+    if kind not in SOLVERS:
+        raise InputError(f"linear solver {kind!r}: expected one of {SOLVERS}")
+    comm = A.getComm()
+    ksp = PETSc.KSP().create(comm)
+    ksp.setOperators(A)
+    ksp.setOptionsPrefix("ns_")
+    pc = ksp.getPC()
+    if kind == "direct":
+        ksp.setType("preonly")
+        pc.setType("lu")
+        pc.setFactorSolverType("mumps")
+    else:
+        ksp.setType("fgmres")
+        ksp.setTolerances(rtol=rtol, atol=1e-50, max_it=max_it)
+        ksp.setGMRESRestart(100)
+        ksp.setInitialGuessNonzero(True)
+        pc.setType("fieldsplit")
+        pc.setFieldSplitIS(("u", _owned_is(W, 0, comm)), ("p", _owned_is(W, 1, comm)))
+        pc.setFieldSplitType(PETSc.PC.CompositeType.SCHUR)
+        pc.setFieldSplitSchurFactType(PETSc.PC.FieldSplitSchurFactType.LOWER)
+        pc.setFieldSplitSchurPreType(PETSc.PC.FieldSplitSchurPreType.A11)  # replaced by attach_schur
+        opts = PETSc.Options()
+        for key, value in (("u_ksp_type", "preonly"), ("u_pc_type", "bjacobi"), ("p_ksp_type", "preonly")):
+            if not opts.hasName(f"ns_fieldsplit_{key}"):  # defaults; the options database wins
+                opts[f"ns_fieldsplit_{key}"] = value
+    ksp.setFromOptions()
+    return ksp
+
+
+def attach_schur(ksp: PETSc.KSP, W, K_full: PETSc.Mat, M_full: PETSc.Mat, rho_dt, mu: float) -> None:
+    """Set the Cahouet-Chabard preconditioner on the Schur split of an assembled ``krylov`` KSP.
+    ``K_full``/``M_full`` are assembled on ``W`` (only their pressure-pressure block is used)."""
+    ksp.setUp()
+    isp = _owned_is(W, 1, ksp.getComm())
+    K, M = K_full.createSubMatrix(isp, isp), M_full.createSubMatrix(isp, isp)
+    sub = ksp.getPC().getFieldSplitSubKSP()[1]
+    sub.setType("preonly")
+    pc = sub.getPC()
+    pc.setType("python")
+    pc.setPythonContext(CahouetChabard(K, M, rho_dt, mu))
+    sub.setUp()

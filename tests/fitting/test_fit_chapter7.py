@@ -85,3 +85,13 @@ def test_population_summary_reproduces_table_7_1(table71):
     for k in names:
         assert s.mean[k] == pytest.approx(float(_row(table71, "mean")[k]), rel=1e-2, abs=0.006)
         assert s.std[k] == pytest.approx(float(_row(table71, "std")[k]), rel=1e-2, abs=0.006)
+
+
+def test_radius_only_data_with_fixed_geometry_recovers_parameters(table71):
+    """Without an Fz column omega = 1 (radius only); exact data with the true geometry."""
+    m, g, lz, A0, d = table71_case(_row(table71, "3"))
+    s = inflate(m, g, lz, d.p)
+    fit = fit_direct(InflationData(p=d.p, ri=s.ri), lz, geometry=g, n_starts=2)
+    assert fit.info["omega"] == 1.0 and fit.info["eps_r"] < 1e-9
+    for k, v in (("c1", m.c1), ("k1", m.k1), ("k2", m.k2), ("alpha_deg", math.degrees(m.alpha))):
+        assert fit.params[k] == pytest.approx(v, rel=1e-5)

@@ -113,3 +113,29 @@ def test_fit_bad_data_names_line(tmp_path, capsys):
     f.write_text("p_mmHg,ri_mm\n0,2.0\n5,2.5\n3,2.6\n")
     assert main(["wall", "fit", str(f), "--model", "iso-exp", "--ri-over-h", "7", "--out", str(tmp_path / "o.json")]) == 2
     assert "line 4, column 'p'" in capsys.readouterr().err
+
+
+def test_fit_subtract_offset_and_noise_allowance(tmp_path, capsys):
+    """Sec. 6.2.1: the ~0.7 mmHg of the unloaded state is subtracted; a 3 % radius dip needs --radius-noise."""
+    from venosus.wall.materials import IsoExp
+    from venosus.wall.tube import TubeGeometry, inflate
+
+    g = TubeGeometry.from_ratio(1.41e-3, 7.0)
+    p = np.linspace(0, 12, 13) * 133.322387415
+    ri = inflate(IsoExp(a1=1113.2, a2=792.9, a3=0.60), g, 1.0, p).ri
+    f = tmp_path / "off.csv"
+    f.write_text("p_mmHg,ri_mm\n" + "".join(f"{q / 133.322387415 + 0.7:.6f},{r * 1e3:.6f}\n" for q, r in zip(p, ri)))
+    out = tmp_path / "o.json"
+    assert main(["wall", "fit", str(f), "--model", "iso-exp", "--ri-over-h", "7.0", "--subtract-p0",
+                 "--out", str(out)]) == 0
+    js = json.loads(out.read_text())
+    assert js["params"]["a1"] == pytest.approx(1113.2, rel=1e-3) and js["rms_pressure_Pa"] < 0.1
+    lines = f.read_text().splitlines()
+    k = 9
+    pk, rk = lines[k].split(",")
+    lines[k] = f"{pk},{float(rk) * 0.97:.6f}"  # 0.039 mm below the previous point
+    f.write_text("\n".join(lines) + "\n")
+    assert main(["wall", "fit", str(f), "--model", "iso-exp", "--ri-over-h", "7.0", "--out", str(out)]) == 2
+    assert f"line {k + 1}, column 'ri'" in capsys.readouterr().err
+    assert main(["wall", "fit", str(f), "--model", "iso-exp", "--ri-over-h", "7.0", "--subtract-p0",
+                 "--radius-noise", "0.05", "--out", str(out)]) == 0

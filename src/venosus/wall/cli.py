@@ -116,7 +116,7 @@ def cmd_fit(args) -> int:
     from venosus.fitting.data import read_inflation_csv
     from venosus.fitting.geometry import subtract_unloaded_offset, thickness_geometry, unloaded_radius
 
-    data = read_inflation_csv(args.data)
+    data = read_inflation_csv(args.data, radius_noise=args.radius_noise)
     if args.subtract_p0:
         data = subtract_unloaded_offset(data)
     lz = args.lambda_z if args.lambda_z is not None else data.meta.get("lambda_z", 1.0)
@@ -209,6 +209,8 @@ def register(sub) -> None:
     p.add_argument("--a1-min", dest="a1_min", type=float, default=100.0, help="lower bound of a1 (Pa)")
     p.add_argument("--subtract-p0", dest="subtract_p0", action="store_true",
                    help="subtract the lowest pressure from all points (Sec. 6.2.1)")
+    p.add_argument("--radius-noise", dest="radius_noise", type=float, default=0.01,
+                   help="allowed radius drop with rising pressure, fraction of the largest radius")
     p.add_argument("--bootstrap", type=int, default=0, help="bootstrap refits for the uncertainty")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="params.json")

@@ -88,9 +88,12 @@ def assemble(net: Network) -> Arrays:
             bc_kind[b], bc_par[b, 0] = bc.REFLECTION, spec.gamma
         elif isinstance(spec, bc.ResistanceEnd):
             bc_kind[b], bc_par[b, 0], signal = bc.RESISTANCE, spec.block.R, spec.p0
-        else:
+        elif isinstance(spec, bc.WindkesselEnd):
             bc_kind[b], signal = bc.WINDKESSEL, spec.p0
-            bc_par[b, :3] = spec.block.R1, spec.block.R2, spec.block.C
+            bc_par[b, :3] = (-1.0 if spec.matched else spec.block.R1), spec.block.R2, spec.block.C
+        else:
+            bc_kind[b], signal = bc.COMPARTMENT, spec.q0
+            bc_par[b, :2] = spec.block.C, (-1.0 if spec.matched else spec.block.Zc)
         kind, data = signal.encode()
         bc_sig_kind[b], bc_sig_off[b] = kind, pos
         chunks.append(data)

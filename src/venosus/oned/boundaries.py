@@ -11,6 +11,7 @@ the end state is then updated with du = R dw (Eq. 9.39). The models:
 - ``Resistance``: p = p0(t) + R q_out (Eq. 9.57); the closed form is Eq. 9.58 written on the total
   rather than incremental variables, so a state off the law (e.g. the initial one) is pulled onto it
   instead of being carried along.
+- ``CompartmentEnd``: the UV compliance compartment of Eq. 8.15 (inflow Q0, compliance C, Zc).
 - ``Windkessel``: three-element Windkessel (Eq. 9.60, R1 in series, R2 parallel to C). Its capacitor
   pressure Pc is integrated with the trapezoidal rule; the new end pressure is then affine in the new
   outflow, p = a + (R1 + k) q_out, and the entering Riemann variable follows as for a resistance.
@@ -26,10 +27,10 @@ from dataclasses import dataclass
 
 from numba import njit
 
-from venosus.lumped import Resistance, Windkessel3
+from venosus.lumped import Resistance, UVCompartment, Windkessel3
 from venosus.oned.signals import Signal
 
-INFLOW, PRESSURE, REFLECTION, RESISTANCE, WINDKESSEL = 0, 1, 2, 3, 4
+INFLOW, PRESSURE, REFLECTION, RESISTANCE, WINDKESSEL, COMPARTMENT = 0, 1, 2, 3, 4, 5
 
 
 @dataclass(frozen=True)
@@ -64,13 +65,28 @@ class ResistanceEnd:
 
 @dataclass(frozen=True)
 class WindkesselEnd:
-    """A :class:`venosus.lumped.Windkessel3` block, R1 + (R2 || C), to a reservoir at p0(t) (Pa)."""
+    """A :class:`venosus.lumped.Windkessel3` block, R1 + (R2 || C), to a reservoir at p0(t) (Pa).
+
+    ``matched``: R1 is the end's characteristic impedance rho c(p)/A at every step (Eq. 8.16), as in
+    the thesis' 3WK of Eq. 8.14, instead of ``block.R1``.
+    """
 
     block: Windkessel3
     p0: Signal
+    matched: bool = False
 
 
-Boundary = Inflow | Pressure | Reflection | ResistanceEnd | WindkesselEnd
+@dataclass(frozen=True)
+class CompartmentEnd:
+    """The umbilical-vein compliance compartment of Eq. 8.15 feeding a vessel end with Q0(t) (m^3/s):
+    C dPc/dt = Q0 - q_in, p_end = Pc - Zc q_in, with Zc the end's rho c(p)/A (Eq. 8.16) unless given."""
+
+    block: UVCompartment
+    q0: Signal
+    matched: bool = True
+
+
+Boundary = Inflow | Pressure | Reflection | ResistanceEnd | WindkesselEnd | CompartmentEnd
 
 
 @njit(cache=True)
@@ -96,31 +112,47 @@ def incoming_increment(kind, side, par, state, g_new, dt, p, q, Z1, Z2, dw_out):
         return (Z1 * dw_out - dp) / Z2
     if kind == REFLECTION:
         return -par[0] * dw_out
-    R, p0 = par[0], g_new
-    if kind == WINDKESSEL:
-        p0, R = windkessel_affine(par, state, g_new, dt, q if side == 1 else -q)
+    # the lumped blocks: p_end = p0 + R q_out, affine in the outflow at the new time
+    p0, R = affine_end(kind, par, state, g_new, dt, q if side == 1 else -q, 2.0 * Z1 * Z2 / (Z1 + Z2))
     if side == 1:
         return (p - p0 - R * q + (Z1 - R) * dw_out) / (Z2 + R)
     return (p0 - p - R * q + (Z2 - R) * dw_out) / (Z1 + R)
 
 
 @njit(cache=True)
-def windkessel_affine(par, state, p0_new, dt, qout_old):
-    """Trapezoidal step of C dPc/dt = q_out - (Pc - p0)/R2: returns (a, R1 + k), p_end = a + (R1+k) q_out."""
-    R1, R2, C = par[0], par[1], par[2]
-    Pc, p0_old = state[1], state[2]
-    h = 0.5 * dt / (R2 * C)
-    k = 0.5 * dt / C / (1.0 + h)
-    a = (Pc * (1.0 - h) + 0.5 * dt / C * (qout_old + (p0_new + p0_old) / R2)) / (1.0 + h)
-    return a, R1 + k
+def affine_end(kind, par, state, g_new, dt, qout_old, zc):
+    """(p0, R) with p_end = p0 + R q_out at the new time for a resistance, Windkessel or compartment.
+
+    ``zc`` is the end's characteristic impedance rho c / A (Eq. 8.16), used where a series
+    resistance is given as -1 ("matched", R1 = Zc as in Eqs. 8.14-8.15).
+    Windkessel: trapezoidal step of C dPc/dt = q_out - (Pc - p0)/R2, p_end = Pc + R1 q_out.
+    Compartment (Eq. 8.15): C dPc/dt = Q0 - q_in, p_end = Pc - Zc q_in with q_in = -q_out.
+    """
+    if kind == RESISTANCE:
+        return g_new, par[0]
+    Pc = state[1]
+    if kind == WINDKESSEL:
+        R1 = par[0] if par[0] >= 0.0 else zc
+        R2, C = par[1], par[2]
+        h = 0.5 * dt / (R2 * C)
+        k = 0.5 * dt / C / (1.0 + h)
+        a = (Pc * (1.0 - h) + 0.5 * dt / C * (qout_old + (g_new + state[2]) / R2)) / (1.0 + h)
+        return a, R1 + k
+    C = par[0]
+    Zc = par[1] if par[1] >= 0.0 else zc
+    k = 0.5 * dt / C
+    return Pc + k * (state[2] + qout_old + g_new), Zc + k
 
 
 @njit(cache=True)
-def commit_state(kind, par, state, g_new, dt, qout_old, qout_new):
+def commit_state(kind, par, state, g_new, dt, qout_old, qout_new, zc):
     """Advance a boundary's own state once the end's new flow is known."""
     if kind == INFLOW:
         state[0] = g_new
-    elif kind == WINDKESSEL:
-        a, Rk = windkessel_affine(par, state, g_new, dt, qout_old)
-        state[1] = a + (Rk - par[0]) * qout_new
+    elif kind == WINDKESSEL or kind == COMPARTMENT:
+        a, R = affine_end(kind, par, state, g_new, dt, qout_old, zc)
+        series = par[0] if kind == WINDKESSEL else par[1]
+        if series < 0.0:
+            series = zc
+        state[1] = a + (R - series) * qout_new  # the capacitor pressure
         state[2] = g_new

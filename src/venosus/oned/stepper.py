@@ -173,7 +173,8 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             sgn = 1.0 if side == 0 else -1.0
             qin_old = sgn * q[i]
             qin_new = sgn * q1[i]
-            commit_state(bc_kind[b], bc_par[b], bc_state[b], g, dt, -qin_old, -qin_new)
+            commit_state(bc_kind[b], bc_par[b], bc_state[b], g, dt, -qin_old, -qin_new,
+                         2.0 * Z1 * Z2 / (Z1 + Z2))
             bc_vol[b, 0] += 0.5 * dt * (qin_old + qin_new)
             bc_vol[b, 1] += 0.5 * dt * (max(qin_old, 0.0) + max(qin_new, 0.0))
             bc_vol[b, 2] += 0.5 * dt * (max(-qin_old, 0.0) + max(-qin_new, 0.0))

@@ -388,7 +388,7 @@ def test_bad_wall_table(tmp_path, capsys):
     (tmp_path / "law.csv").write_text("1e-4 -100\n2e-4 0\n3e-4 300\n")
     net, _ = load_network(path)
     law = net.vessels[1].wall
-    assert law.area == (1e-4, 2e-4, 3e-4) and law.dp_dA(2e-4, 2e-4) > 0
+    assert law.areas == (1e-4, 2e-4, 3e-4) and law.pressure(2e-4, 2e-4) == pytest.approx(0.0, abs=1e-9)
 
 
 # -- openBF files -------------------------------------------------------------------------------------

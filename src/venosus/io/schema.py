@@ -214,6 +214,12 @@ def check_number(value: Any, where: str, *, lo: float | None = None, hi: float |
     return value
 
 
+def printable(text: str) -> str:
+    """``text`` with every non-printable character (newline, tab, NUL, ...) escaped, so that a message
+    quoting a user's key or value stays one readable line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
 def _u(unit: str) -> str:
     return f" [{unit}]" if unit else ""
 

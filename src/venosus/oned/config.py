@@ -14,7 +14,7 @@ from pathlib import Path
 import yaml
 
 from venosus.errors import InputError
-from venosus.io.schema import Section
+from venosus.io.schema import Section, printable
 from venosus.lumped import Resistance, Windkessel3
 from venosus.oned import boundaries as bc
 from venosus.oned.network import SIDES, Blood, End, Network, Probe, SolverOptions, Vessel
@@ -59,23 +59,39 @@ def load_yaml(path: Path) -> object:
         raise InputError(f"{path!r}: cannot read the network file: {exc}") from None
     try:
         return yaml.load(text, Loader=_StrictLoader)
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow (e.g. NUL)
+        char = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        line = text.count("\n", 0, exc.position) + 1
+        raise InputError(f"{path}: not valid YAML (line {line}): character #x{char:04x} is not allowed "
+                         f"in a YAML file") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        raise InputError(f"{path}: not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+        problem = " ".join(str(getattr(exc, "problem", None) or exc).split())
+        raise InputError(f"{path}: not valid YAML{where}: {problem}") from None
     except RecursionError:
         raise InputError(f"{path}: not valid YAML: nested too deeply") from None
 
 
 def load_network(path: str | Path) -> tuple[Network, SolverOptions]:
-    """Read a network file (native or openBF) into a validated network and solver options."""
-    path = Path(path)
-    data = load_yaml(path)
-    if isinstance(data, dict) and "network" in data and "vessels" not in data:
-        from venosus.oned.openbf import read_openbf
+    """Read a network file (native or openBF) into a validated network and solver options.
 
-        return read_openbf(data, path)
-    return read_native(data, path)
+    Every problem is an :class:`InputError` with a one-line message (control characters of keys or
+    values quoted in it are escaped).
+    """
+    path = Path(path)
+    try:
+        data = load_yaml(path)
+        if isinstance(data, dict) and "network" in data and "vessels" not in data:
+            from venosus.oned.openbf import read_openbf
+
+            return read_openbf(data, path)
+        return read_native(data, path)
+    except InputError as exc:
+        text = str(exc)
+        if text.isprintable():
+            raise
+        raise InputError(printable(text)) from None
 
 
 def read_native(data: object, path: Path) -> tuple[Network, SolverOptions]:
@@ -199,7 +215,7 @@ def _wall(s: Section, base: Path):
         table = read_table(file, f"{s.source}: {s.path}.table.file", period=None,
                            columns=("area", "pressure"))
         try:
-            law = Tabulated(area=table.t, pressure=table.values, source=str(file))
+            law = Tabulated(areas=table.t, pressures=table.values, source=str(file))
         except InputError as exc:
             raise InputError(f"{s.source}: {s.path}.table.file: {exc}") from None
     w.done()

@@ -82,15 +82,15 @@ def read_openbf(data: object, path: Path) -> tuple[Network, SolverOptions]:
             rp = rd = g.positive("R0", unit="m")
         else:
             rp, rd = g.positive("Rp", unit="m"), g.positive("Rd", unit="m")
-        if not math.isfinite(math.pi * max(rp, rd) ** 2):
+        if not math.isfinite(math.pi * max(rp, rd) * max(rp, rd)):
             raise g.error("R0" if g.has("R0") else "Rp", f"radius {max(rp, rd):g} m gives an infinite area")
         if g.has("M"):
             M = g.integer("M", lo=3, hi=MAX_NODES)
         else:
-            M = max(5, math.ceil(L / 1e-3))
-            if M > MAX_NODES:
-                raise g.error("L", f"{L:g} m needs {M} nodes at openBF's 1 mm spacing (at most {MAX_NODES}); "
+            if L / 1e-3 > MAX_NODES:
+                raise g.error("L", f"{L:g} m needs more than {MAX_NODES} nodes at openBF's 1 mm spacing; "
                               f"give M")
+            M = max(5, math.ceil(L / 1e-3))
         h0 = g.positive("h0", unit="m") if g.has("h0") else openbf_h0
         gamma = g.positive("gamma_profile", 9.0)
         pext = g.number("Pext", 0.0, unit="Pa")

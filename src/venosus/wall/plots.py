@@ -39,9 +39,8 @@ def plot_fit(result, path) -> None:
         Fm = np.asarray(r["Fz_model_N"])
         ax = axes[1, 0]
         ax.plot((F - F.mean()) * 1e3, p / MMHG, "o", ms=4, label="data")
-        # the model's dF at the data pressures keeps its own mean, as in Eq. 7.29
-        curve = model.Fz - (Fm.mean() - np.interp(p, pm, model.Fz).mean()) - np.interp(p, pm, model.Fz).mean()
-        ax.plot(curve * 1e3, pm / MMHG, "-", label="model")
+        # model dF = Fz_mod - mean of Fz_mod over the data pressures, as in Eq. 7.29
+        ax.plot((model.Fz - Fm.mean()) * 1e3, pm / MMHG, "-", label="model")
         ax.set_xlabel("change of reduced axial force dF_z (mN)")
         ax.set_ylabel("pressure p_i (mmHg)")
         ax.legend(fontsize=8)

@@ -169,5 +169,8 @@ def _outlet(g: Section, vessel: Vessel, blood: Blood):
     if g.boolean("inlet_impedance_matching", False):
         a0 = vessel.reference_area()[-1:]
         zc = float(blood.density * vessel.wall.wave_speed(a0, a0, blood.density)[0] / a0[0])
-        R1, R2 = zc, max(R1 + R2 - zc, 0.0)
+        if not R1 + R2 > zc:
+            raise g.error("inlet_impedance_matching", f"the outlet's characteristic impedance {zc:.6g} Pa s/m^3 "
+                          f"is not below R1 + R2 = {R1 + R2:.6g} Pa s/m^3, so R1 cannot be matched to it")
+        R1, R2 = zc, R1 + R2 - zc
     return bc.WindkesselEnd(Windkessel3(R1, R2, C), pout)

@@ -12,7 +12,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from lumped_analytic import fourier_coefficient, observed_orders, run_errors
+from tests.lumped.lumped_analytic import fourier_coefficient, observed_orders, run_errors
 from venosus.errors import InputError
 from venosus.lumped import (Resistance, UVCompartment, Windkessel3, dp_dq, linearise, simulate, step)
 

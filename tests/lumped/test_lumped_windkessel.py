@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from lumped_analytic import fourier_coefficient, observed_orders, run_errors
+from tests.lumped.lumped_analytic import fourier_coefficient, observed_orders, run_errors
 from venosus.errors import InputError
 from venosus.lumped import Windkessel3, Windkessel3State, dp_dq, simulate, step
 

@@ -1,0 +1,135 @@
+"""The parameters of a fetal venous-return case, in the clinical units of the thesis tables.
+
+:class:`FetalCase` holds every input of the 36-week reference case (thesis Tables 8.1-8.4, case 2,
+and Sec. 8.2.2); a scenario changes named fields. Field names carry their unit (``_mm``, ``_mmHg``,
+``_ml_min``...); :mod:`venosus.fetal.network` converts them to SI when it builds the 1D model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, fields
+
+from venosus.errors import InputError
+from venosus.io.schema import Section, check_number
+
+
+@dataclass(frozen=True)
+class FetalCase:
+    """Inputs of the IUV / DV / LPV venous-return model (defaults: 36 weeks, Table 8.4 case 2)."""
+
+    name: str = "reference 36 weeks (Table 8.4 case 2)"
+    gestational_age_weeks: float = 36.0
+    # flows (Sec. 8.2.2, Haugen et al.; Eq. 8.21)
+    Q_UV_ml_min: float = 205.2          # placental inflow
+    Q_HeL_ml_min: float = 108.5         # to the left liver lobe through minor veins along the IUV
+    # geometry (Table 8.1; time-averaged diameters of Table 8.4 case 2)
+    L_IUV_mm: float = 35.0
+    L_DV_mm: float = 12.5
+    L_LPV_mm: float = 7.5
+    D_IUV_mm: float = 6.1
+    D_DVin_mm: float = 1.6
+    D_DVout_mm: float = 2.6
+    D_LPV_mm: float = 3.5
+    # wall: diameter-to-thickness ratios (Sec. 8.2.2), axial pre-stretch (Sec. 8.2.2), Table 8.2
+    DH_IUV: float = 11.0
+    DH_DVin: float = 6.0
+    DH_DVout: float = 18.0
+    DH_LPV: float = 11.0
+    dL_IUV_mm: float = 1.6
+    dL_DV_mm: float = 1.6
+    dL_LPV_mm: float = 0.6
+    c1_IUV_Pa: float = 1320.5
+    k1_IUV_Pa: float = 702.0
+    k2_IUV: float = 5.5
+    c1_DV_Pa: float = 374.4
+    k1_DV_Pa: float = 1128.9
+    k2_DV: float = 6.2
+    # lumped ends (Table 8.3, Sec. 8.2.2, Eq. 8.22)
+    C_UV_ml_mmHg: float = 0.3
+    Rc_IVC_mmHg_s_ml: float = 0.04
+    C_IVC_ml_mmHg: float = 0.4
+    Rc_HeR_mmHg_s_ml: float = 0.16
+    C_HeR_ml_mmHg: float = 3.0
+    P0_IVC_mmHg: float = 1.4
+    P0_HeR_mmHg: float = 4.3
+    PA_IVC_mmHg: float = 3.0
+    A_wave_extra_mmHg: float = 0.0      # raised end-diastolic pressure: extra height of the A wave
+    period_s: float = 0.43
+    ivc_waveform: str = ""              # CSV (t_over_T, PW) replacing the built-in waveform
+    # umbilical vein upstream of the IUV: the compartment of Eq. 8.15, or a 1D cord segment
+    uv_model: str = "compartment"
+    cord_length_mm: float = 500.0
+    # velocity-profile coefficients (Eq. 8.4; thesis values, Table 8.4 case 2)
+    h_DVin: float = 0.69
+    h_DVout: float = 0.34
+    h_IUV: float = 0.51
+    h_LPV: float = 0.63
+    # blood (Sec. 8.2.2)
+    density_kg_m3: float = 1060.0
+    viscosity_cP: float = 4.0
+    # numerics
+    nodes_per_mm: float = 4.0
+    max_cycles: int = 40
+    tolerance_mmHg: float = 1e-3
+
+    def replace(self, **changes) -> FetalCase:
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def Q0_ml_min(self) -> float:
+        """Flow reaching the DV/LPV junction, Q_UV - Q_HeL (Eq. 8.21)."""
+        return self.Q_UV_ml_min - self.Q_HeL_ml_min
+
+
+_STRINGS = {"name", "ivc_waveform", "uv_model"}
+_INTS = {"max_cycles"}
+_NONNEG = {"PA_IVC_mmHg", "A_wave_extra_mmHg", "Q_HeL_ml_min", "P0_IVC_mmHg", "P0_HeR_mmHg"}
+UV_MODELS = ("compartment", "cord")
+FIELD_NAMES = tuple(f.name for f in fields(FetalCase))
+
+
+def check_case(case: FetalCase, where: str) -> FetalCase:
+    """Validate every field (types, signs, the h coefficients in (0, 1], flow balance)."""
+    for f in fields(FetalCase):
+        v = getattr(case, f.name)
+        w = f"{where}: {f.name}"
+        if f.name in _STRINGS:
+            if not isinstance(v, str):
+                raise InputError(f"{w}: expected a string, got {v!r}")
+        elif f.name in _INTS:
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise InputError(f"{w}: expected an integer >= 1, got {v!r}")
+        elif f.name in _NONNEG:
+            check_number(v, w, lo=0.0)
+        elif f.name.startswith("h_"):
+            check_number(v, w, lo=0.0, hi=1.0, lo_open=True)
+        else:
+            check_number(v, w, lo=0.0, lo_open=True)
+    if case.uv_model not in UV_MODELS:
+        raise InputError(f"{where}: uv_model: '{case.uv_model}' is not one of {', '.join(UV_MODELS)}")
+    if case.Q0_ml_min <= 0:
+        raise InputError(f"{where}: Q_HeL_ml_min = {case.Q_HeL_ml_min:g} must be below Q_UV_ml_min = "
+                         f"{case.Q_UV_ml_min:g} (the rest, Eq. 8.21, reaches the DV/LPV junction)")
+    return case
+
+
+def case_from_mapping(data, source: str, base: FetalCase | None = None) -> FetalCase:
+    """A case from a mapping of field names to values (strict: unknown names are errors)."""
+    s = Section(data, source, "parameters")
+    base = base or FetalCase()
+    changes = {}
+    for key in s.keys():
+        if key not in FIELD_NAMES:
+            s.raw(key)  # mark read so that the error below names it with a suggestion
+            from venosus.io.schema import suggest
+
+            raise InputError(f"{source}: parameters.{key}: unknown parameter{suggest(key, FIELD_NAMES)}")
+        value = s.raw(key)
+        if key in _INTS and isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if key not in _STRINGS and key not in _INTS:
+            value = check_number(value, f"{source}: parameters.{key}")
+        changes[key] = value
+    s.done()
+    return check_case(base.replace(**changes), f"{source}: parameters")

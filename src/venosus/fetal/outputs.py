@@ -1,0 +1,114 @@
+"""Clinical outputs of a fetal run, per cardiac cycle, in clinical units (keys name the unit).
+
+Sites (as Table 8.4): the DV inlet (mean of three sections over the 2 mm sample volume), the DV
+outlet, the IUV (midpoint) and the LPV (midpoint). A 1D model gives the cross-sectional mean velocity
+Vmean = Q/A (Eq. 8.1); the maximum velocity a Doppler trace shows follows from the velocity-profile
+coefficient, Vmax = Vmean / h (Eq. 8.4), with the case's h per site. Then PIV (Eq. 8.8, on Vmax),
+DPI (Eq. 8.9), the DV shunt fractions and the portocaval pressure gradient (umbilical-vein pressure
+at the IUV inlet minus the IVC pressure at the DV outlet, cycle means). Extrema use periodic
+cubic-spline interpolation of the sampled histories (Sec. 8.3.4).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from venosus.fetal.case import FetalCase
+from venosus.fetal.indices import spline_extrema, time_average
+from venosus.lumped.thesis import MMHG
+
+ML_MIN = 60e6  # m^3/s -> ml/min
+
+#: thesis Table 8.4 case 2 (FSI) reference values for the columns we compute
+REFERENCE_CASE2 = {"Qsplit_DV_IUV": 0.56, "Vmax_DVin_cm_s": 65.0, "Vmax_DVout_cm_s": 51.0,
+                   "Vmean_DVin_cm_s": 45.0, "Vmean_DVout_cm_s": 17.0, "PIV_DVin": 0.52,
+                   "PIV_DVout": 0.61, "DPI_DVin": 0.07, "DPI_DVout": 0.07, "h_DVin": 0.69,
+                   "h_IUV": 0.51, "Q_DV_over_Q_UV": 0.26}
+
+
+def last_cycle(t, series: dict, period: float):
+    """The samples of the last period, open at its start (the periodic splines close it)."""
+    t = np.asarray(t)
+    m = t > t[-1] - period + 1e-9 * period
+    return t[m], {k: np.asarray(v)[m] for k, v in series.items() if np.ndim(v) == 1}
+
+
+def site_history(result, case: FetalCase, site: str):
+    """(t, Q, A, Vmean, Vmax, D, p) histories of one site over the run (SI)."""
+    probes = {"DVin": ["DVin1", "DVin2", "DVin3"], "DVout": ["DVout"], "IUV": ["IUV"], "LPV": ["LPV"]}[site]
+    h = {"DVin": case.h_DVin, "DVout": case.h_DVout, "IUV": case.h_IUV, "LPV": case.h_LPV}[site]
+    q = np.mean([result.probes[n]["q"] for n in probes], axis=0)
+    A = np.mean([result.probes[n]["A"] for n in probes], axis=0)
+    p = np.mean([result.probes[n]["p"] for n in probes], axis=0)
+    vmean = np.mean([result.probes[n]["q"] / result.probes[n]["A"] for n in probes], axis=0)
+    D = np.mean([2.0 * np.sqrt(result.probes[n]["A"] / np.pi) for n in probes], axis=0)
+    return {"t": result.t, "Q": q, "A": A, "Vmean": vmean, "Vmax": vmean / h, "D": D, "p": p, "h": h}
+
+
+def clinical_outputs(result, case: FetalCase) -> dict:
+    """The clinical summary of the last cycle; keys follow table_8_4_parametric_study.csv."""
+    T = case.period_s
+    out: dict = {}
+    site_q = {}
+    for site in ("DVin", "DVout", "IUV", "LPV"):
+        hist = site_history(result, case, site)
+        t, c = last_cycle(hist["t"], hist, T)
+        Q = time_average(t, c["Q"], T)
+        vmax_mean = time_average(t, c["Vmax"], T)
+        ext = spline_extrema(t, c["Vmax"], T)
+        dext = spline_extrema(t, c["D"], T)
+        site_q[site] = Q
+        out[f"Q_{site}_ml_min"] = Q * ML_MIN
+        out[f"D_{site}_mm"] = time_average(t, c["D"], T) * 1e3
+        out[f"Vmean_{site}_cm_s"] = time_average(t, c["Vmean"], T) * 100
+        out[f"Vmax_{site}_cm_s"] = vmax_mean * 100
+        out[f"Vmax_peak_{site}_cm_s"] = ext.y_max * 100
+        out[f"Vmax_nadir_{site}_cm_s"] = ext.y_min * 100
+        out[f"PIV_{site}"] = (ext.y_max - ext.y_min) / vmax_mean if vmax_mean > 0 else float("nan")
+        out[f"DPI_{site}"] = dext.y_max / dext.y_min - 1.0
+        out[f"h_{site}"] = hist["h"]
+        out[f"p_{site}_mmHg"] = time_average(t, c["p"], T) / MMHG
+    out["Qsplit_DV_IUV"] = site_q["DVin"] / site_q["IUV"]
+    out["Q_DV_over_Q_UV"] = site_q["DVin"] * ML_MIN / case.Q_UV_ml_min
+    out["Q_UV_ml_min"] = case.Q_UV_ml_min
+    t, c = last_cycle(result.t, {"p_uv": result.probes["IUV_in"]["p"], "p_ivc": result.probes["DVout"]["p"]}, T)
+    out["p_UV_mmHg"] = time_average(t, c["p_uv"], T) / MMHG
+    out["p_IVC_mmHg"] = time_average(t, c["p_ivc"], T) / MMHG
+    out["portocaval_gradient_mmHg"] = out["p_UV_mmHg"] - out["p_IVC_mmHg"]
+    return out
+
+
+def _window(fine, centre, half):
+    return np.abs((fine - centre + 0.5) % 1.0 - 0.5) <= half
+
+
+def dv_waveform_features(result, case: FetalCase) -> dict:
+    """S peak, D peak and A nadir of the DV-inlet Vmax over the last cycle (Fig. 2.3a), cm/s and s.
+
+    Each is searched in a phase window (s = t/T, circular) around the IVC-pressure feature that drives
+    it (:data:`venosus.fetal.waveform.FEATURES`): S around the x descent, D around the y descent, A
+    around the a wave, each +/- 0.15 T.
+    """
+    from scipy.interpolate import CubicSpline
+
+    from venosus.fetal.waveform import FEATURES
+
+    T = case.period_s
+    hist = site_history(result, case, "DVin")
+    t, c = last_cycle(hist["t"], hist, T)
+    s = ((t - t[0]) / T) % 1.0
+    order = np.argsort(s)
+    ss, vv = s[order], c["Vmax"][order] * 100
+    keep = np.concatenate([[True], np.diff(ss) > 1e-9])
+    spline = CubicSpline(np.append(ss[keep], ss[keep][0] + 1), np.append(vv[keep], vv[keep][0]),
+                         bc_type="periodic")
+    fine = np.linspace(0, 1, 4000, endpoint=False)
+    vf = spline(fine)
+    centres = {name.split()[0]: s0 for name, s0, _, _ in FEATURES}
+    out = {}
+    for key, pick in (("S", np.argmax), ("D", np.argmax), ("A", np.argmin)):
+        idx = np.nonzero(_window(fine, centres[key], 0.15))[0]
+        i = idx[pick(vf[idx])]
+        out[f"{key}_cm_s"] = float(vf[i])
+        out[f"t_{key}_s"] = float(t[0] + fine[i] * T)
+    return out

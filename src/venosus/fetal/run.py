@@ -1,0 +1,89 @@
+"""Running a fetal case: calibrate the unloaded geometry, run to periodic state, report.
+
+The Table 8.4 diameters are loaded, time-averaged diameters, but a wall law needs the unloaded
+reference area. :func:`run_case` therefore builds the network from estimated mean pressures, runs it
+to periodic state, takes each vessel's cycle-mean pressure at its midpoint and rebuilds, until the
+cycle-mean diameters match the targets (``calibration_tol``, relative); every iteration is reported.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from venosus.errors import ConvergenceError
+from venosus.fetal.case import FetalCase, check_case
+from venosus.fetal.network import build_network, first_estimate, vessel_specs
+from venosus.fetal.outputs import clinical_outputs, dv_waveform_features, last_cycle
+from venosus.oned.simulation import RunResult, Simulation
+
+CALIBRATION_TOL = 5e-3
+CALIBRATION_MAXIT = 6
+
+
+@dataclass
+class FetalResult:
+    case: FetalCase
+    result: RunResult
+    outputs: dict
+    features: dict
+    calibration: list = field(default_factory=list)
+    network: object = None
+    wall_time_s: float = 0.0
+
+
+def _mean_pressures(result: RunResult, case: FetalCase, names) -> dict[str, float]:
+    out = {}
+    for n in names:
+        t, c = last_cycle(result.t, {"p": result.probes[f"mid_{n}"]["p"]}, case.period_s)
+        out[n] = float(np.mean(c["p"]))  # uniform samples over one open period
+    return out
+
+
+def _diameter_errors(result: RunResult, case: FetalCase) -> dict[str, float]:
+    """Relative error of the cycle-mean diameter at each vessel's midpoint against its target."""
+    errs = {}
+    for s in vessel_specs(case):
+        t, c = last_cycle(result.t, {"A": result.probes[f"mid_{s.name}"]["A"]}, case.period_s)
+        d = float(np.mean(2.0 * np.sqrt(c["A"] / np.pi)))
+        errs[s.name] = d / (0.5 * (s.d_in + s.d_out)) - 1.0
+    return errs
+
+
+def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalResult:
+    """Calibrate, run to periodic state and compute the clinical outputs."""
+    check_case(case, case.name)
+    t0 = time.perf_counter()
+    names = [s.name for s in vessel_specs(case)]
+    p_mean = first_estimate(case)
+    history = []
+    for it in range(CALIBRATION_MAXIT if calibrate else 1):
+        net, opts = build_network(case, p_mean)
+        sim = Simulation(net, opts)
+        res = sim.run(cycles=case.max_cycles, progress=progress)
+        errs = _diameter_errors(res, case)
+        worst = max(abs(e) for e in errs.values())
+        history.append({"iteration": it + 1, "cycles": res.summary["cycles"],
+                        "periodic": res.summary["converged"], "max_diameter_error": worst})
+        if not res.summary["converged"]:
+            raise ConvergenceError(
+                f"fetal case '{case.name}': no periodic state within {case.max_cycles} cycles (last "
+                f"cycle-to-cycle change {res.summary['cycle_change_Pa'][-1] / 133.322:.3g} mmHg > "
+                f"{case.tolerance_mmHg:g} mmHg); raise max_cycles", iterations=case.max_cycles,
+                residual=res.summary["cycle_change_Pa"][-1])
+        if not calibrate or worst < CALIBRATION_TOL:
+            break
+        p_mean = _mean_pressures(res, case, names)
+    else:
+        raise ConvergenceError(f"fetal case '{case.name}': the geometry calibration did not reach "
+                               f"{CALIBRATION_TOL:g} in {CALIBRATION_MAXIT} iterations (diameter error "
+                               f"{worst:.3g})", iterations=CALIBRATION_MAXIT, residual=worst)
+    outputs = clinical_outputs(res, case)
+    outputs["cycles"] = res.summary["cycles"]
+    outputs["periodic"] = bool(res.summary["converged"])
+    outputs["calibration_iterations"] = len(history)
+    outputs["mass_error_relative"] = res.summary["mass_error_relative"]
+    features = dv_waveform_features(res, case)
+    return FetalResult(case, res, outputs, features, history, net, time.perf_counter() - t0)

@@ -187,7 +187,6 @@ def test_run_cfl_above_one_stops(tmp_path, capsys):
     assert data.shape[0] >= 1 and data[0, 0] == 0.0
 
 
-@pytest.mark.xfail(reason="the CFL message names no vessel or node yet (simulation.py, not an input-reader file)")
 def test_run_cfl_message_names_vessel_and_node(tmp_path, capsys):
     d = tiny(dt=1e-3)
     for v in d["vessels"]:

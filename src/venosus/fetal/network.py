@@ -30,7 +30,6 @@ from functools import lru_cache
 import numpy as np
 
 from venosus.fetal.case import FetalCase
-from venosus.fetal.waveform import ivc_pressure
 from venosus.lumped import UVCompartment, Windkessel3
 from venosus.lumped.thesis import ML_PER_MIN, ML_PER_MMHG, MMHG, MMHG_S_PER_ML
 from venosus.oned import boundaries as bc
@@ -133,8 +132,9 @@ def build_network(case: FetalCase, p_mean: dict[str, float]) -> tuple[Network, S
         nodes = max(9, int(round(s.length * 1e3 * per_mm)) + 1)
         gamma = 2.0 * s.h / (1.0 - s.h) if s.h < 1.0 else None
         vessels.append(Vessel(s.name, s.length, nodes, a_in, a_out, law, 0.0, gamma, True))
-    p_ivc = ivc_pressure(case.P0_IVC_mmHg * MMHG, case.PA_IVC_mmHg * MMHG, case.period_s,
-                         case.A_wave_extra_mmHg * MMHG, case.ivc_waveform or None)
+    from venosus.fetal.outputs import ivc_signal
+
+    p_ivc = ivc_signal(case)
     ivc = Windkessel3(R1=0.0, R2=case.Rc_IVC_mmHg_s_ml * MMHG_S_PER_ML, C=case.C_IVC_ml_mmHg * ML_PER_MMHG)
     her = Windkessel3(R1=0.0, R2=case.Rc_HeR_mmHg_s_ml * MMHG_S_PER_ML, C=case.C_HeR_ml_mmHg * ML_PER_MMHG)
     last_dv = f"DV{DV_SEGMENTS}"

@@ -5,7 +5,7 @@ outlet, the IUV (midpoint) and the LPV (midpoint). A 1D model gives the cross-se
 Vmean = Q/A (Eq. 8.1); the maximum velocity a Doppler trace shows follows from the velocity-profile
 coefficient, Vmax = Vmean / h (Eq. 8.4), with the case's h per site. Then PIV (Eq. 8.8, on Vmax),
 DPI (Eq. 8.9), the DV shunt fractions and the portocaval pressure gradient (umbilical-vein pressure
-at the IUV inlet minus the IVC pressure at the DV outlet, cycle means). Extrema use periodic
+at the IUV inlet minus the IVC pressure P0W(t) of Eq. 8.22, cycle means). Extrema use periodic
 cubic-spline interpolation of the sampled histories (Sec. 8.3.4).
 """
 
@@ -16,6 +16,13 @@ import numpy as np
 from venosus.fetal.case import FetalCase
 from venosus.fetal.indices import spline_extrema, time_average
 from venosus.lumped.thesis import MMHG
+
+
+def ivc_signal(case: FetalCase):
+    from venosus.fetal.waveform import ivc_pressure
+
+    return ivc_pressure(case.P0_IVC_mmHg * MMHG, case.PA_IVC_mmHg * MMHG, case.period_s,
+                        case.A_wave_extra_mmHg * MMHG, case.ivc_waveform or None)
 
 ML_MIN = 60e6  # m^3/s -> ml/min
 
@@ -71,9 +78,9 @@ def clinical_outputs(result, case: FetalCase) -> dict:
     out["Qsplit_DV_IUV"] = site_q["DVin"] / site_q["IUV"]
     out["Q_DV_over_Q_UV"] = site_q["DVin"] * ML_MIN / case.Q_UV_ml_min
     out["Q_UV_ml_min"] = case.Q_UV_ml_min
-    t, c = last_cycle(result.t, {"p_uv": result.probes["IUV_in"]["p"], "p_ivc": result.probes["DVout"]["p"]}, T)
+    t, c = last_cycle(result.t, {"p_uv": result.probes["IUV_in"]["p"]}, T)
     out["p_UV_mmHg"] = time_average(t, c["p_uv"], T) / MMHG
-    out["p_IVC_mmHg"] = time_average(t, c["p_ivc"], T) / MMHG
+    out["p_IVC_mmHg"] = float(np.mean(ivc_signal(case)(t))) / MMHG  # the IVC pressure P0W(t), Eq. 8.22
     out["portocaval_gradient_mmHg"] = out["p_UV_mmHg"] - out["p_IVC_mmHg"]
     return out
 

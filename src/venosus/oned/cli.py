@@ -26,8 +26,16 @@ def register(sub) -> None:
 def cmd_check(args) -> int:
     from venosus.oned.config import load_network
 
-    net, _ = load_network(args.network)
+    from venosus.errors import InputError
+    from venosus.oned.simulation import Simulation
+
+    net, opts = load_network(args.network)
     nodes = sum(v.nodes for v in net.vessels)
+    if opts.t_end is None and opts.cycles is None:
+        raise InputError(f"{args.network}: solver: give t_end or cycles (or pass --t-end/--cycles to run)")
+    if opts.cycles is not None and opts.period is None and Simulation(net, opts).signal_period() is None:
+        raise InputError(f"{args.network}: solver.period: a periodic run needs the period (give "
+                         f"solver.period, or use a periodic inflow table)")
     print(f"{args.network}: ok: {len(net.vessels)} vessels, {nodes} nodes, {len(net.junctions)} junctions, "
           f"{len(net.boundaries)} boundaries, {len(net.probes)} probes")
     return 0

@@ -15,13 +15,13 @@ import yaml
 
 from venosus.errors import InputError
 from venosus.io.schema import Section, printable
-from venosus.lumped import Resistance, Windkessel3
+from venosus.lumped import Resistance, UVCompartment, Windkessel3
 from venosus.oned import boundaries as bc
 from venosus.oned.network import SIDES, Blood, End, Network, Probe, SolverOptions, Vessel
 from venosus.oned.signals import Constant, parse_signal, read_table
 from venosus.oned.wall_laws import Exponential, Laplace, Tabulated
 
-BOUNDARY_KINDS = ("inflow", "pressure", "reflection", "resistance", "windkessel")
+BOUNDARY_KINDS = ("inflow", "pressure", "reflection", "resistance", "windkessel", "compartment")
 MAX_NODES = 1_000_000  #: nodes per vessel (a guard against typos such as 1e10)
 NAME = r"[A-Za-z0-9_\-]+"  #: vessel and probe names (probe names head CSV columns)
 
@@ -144,7 +144,8 @@ def _profile(s: Section, key: str, default):
 
 
 def _solver(s: Section) -> SolverOptions:
-    s.only("cfl", "dt", "t_end", "cycles", "period", "tolerance", "output_interval", "initial_pressure")
+    s.only("cfl", "dt", "t_end", "cycles", "period", "tolerance", "output_interval", "initial_pressure",
+           "characteristic_passes")
     opts = SolverOptions(
         cfl=s.number("cfl", 0.9, lo=0.0, hi=1.0, lo_open=True),
         dt=s.positive("dt", None, unit="s") if s.has("dt") else None,
@@ -154,6 +155,7 @@ def _solver(s: Section) -> SolverOptions:
         tolerance=s.positive("tolerance", None, unit="Pa") if s.has("tolerance") else None,
         output_interval=s.number("output_interval", 1e-3, lo=0.0, hi=1e-3, lo_open=True, unit="s"),
         initial_pressure=s.number("initial_pressure", None, unit="Pa") if s.has("initial_pressure") else None,
+        characteristic_passes=s.integer("characteristic_passes", 2, lo=1, hi=2),
     )
     s.done()
     return opts
@@ -254,13 +256,22 @@ def _boundary(s: Section, base: Path) -> bc.Boundary:
         r = s.section("resistance").only("R", "p0")
         out = bc.ResistanceEnd(Resistance(r.positive("R", unit="Pa s/m^3")), _p0(r, base))
         r.done()
-    else:
+    elif kind == "windkessel":
         w = s.section("windkessel").only("R1", "R2", "C", "p0")
-        R1 = w.number("R1", lo=0.0, unit="Pa s/m^3")
+        matched = w.has("R1") and w.raw("R1") == "matched"
+        R1 = 0.0 if matched else w.number("R1", lo=0.0, unit="Pa s/m^3")
         R2 = w.positive("R2", unit="Pa s/m^3")
         C = w.positive("C", unit="m^3/Pa")
-        out = bc.WindkesselEnd(Windkessel3(R1, R2, C), _p0(w, base))
+        out = bc.WindkesselEnd(Windkessel3(R1, R2, C), _p0(w, base), matched=matched)
         w.done()
+    else:
+        c = s.section("compartment").only("C", "Q0", "Zc")
+        C = c.positive("C", unit="m^3/Pa")
+        q0 = parse_signal(c.raw("Q0"), s.source, f"{s.path}.compartment.Q0", base)
+        matched = not c.has("Zc") or c.raw("Zc") == "matched"
+        zc = 0.0 if matched else c.number("Zc", lo=0.0, unit="Pa s/m^3")
+        out = bc.CompartmentEnd(UVCompartment(C, zc, float(q0(0.0))), q0, matched=matched)
+        c.done()
     s.done()
     return out
 

@@ -143,8 +143,10 @@ class Simulation:
                                    f"(scaled residual {val:.3g} > {JUNCTION_TOL:g} after at most "
                                    f"{JUNCTION_MAXIT} safeguarded iterations)", residual=val)
         if code == stepper.CFL:
-            raise StabilityError(f"CFL number {val:.3g} > 1 at t = {t:.6g} s with the fixed time step "
-                                 f"dt = {self.options.dt:g} s: reduce solver.dt or drop it to use solver.cfl")
+            v, node = self._fastest_node()
+            raise StabilityError(f"vessel '{self.net.vessels[v].name}', node {node}: CFL number {val:.3g} > 1 "
+                                 f"at t = {t:.6g} s with the fixed time step dt = {self.options.dt:g} s: "
+                                 f"reduce solver.dt or drop it to use solver.cfl")
         if code == stepper.SUPERSONIC:
             raise StabilityError(f"vessel '{name}', node {node}: flow became supercritical "
                                  f"(|v| >= wave speed) at t = {t:.6g} s")
@@ -153,6 +155,22 @@ class Simulation:
                                  f"has no positive area under the wall law")
         raise StabilityError(f"vessel '{name}', node {node}: non-positive area or NaN "
                              f"(A = {val:.6g}) at t = {t:.6g} s: the run became unstable")
+
+    def _fastest_node(self) -> tuple[int, int]:
+        """(vessel, node) with the largest |lambda| / dz (Eq. 9.15a), where the CFL limit binds."""
+        a = self.a
+        best, where = -1.0, (0, 0)
+        for v in range(len(a.dz)):
+            s = slice(a.off[v], a.off[v + 1])
+            A, q, d = self.A[s], self.q[s], self.dpdA[s]
+            delta = a.deltas[v]
+            u = q / A
+            rate = (np.abs(delta * u) + np.sqrt(A * d / self.net.blood.density
+                                                + delta * (delta - 1.0) * u * u)) / a.dz[v]
+            k = int(np.argmax(rate))
+            if rate[k] > best:
+                best, where = float(rate[k]), (v, k)
+        return where
 
     def run(self, t_end: float | None = None, cycles: int | None = None, writer=None,
             progress=None) -> RunResult:

@@ -1,0 +1,3 @@
+name: gestational age 24 weeks
+description: The reference case scaled to 24 weeks (venosus.fetal.gestation documents the scaling).
+gestational_age_weeks: 24

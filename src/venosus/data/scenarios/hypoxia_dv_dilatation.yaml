@@ -1,0 +1,5 @@
+name: DV dilatation by 60 % (hypoxia)
+description: >
+  Sec. 2.1.4: during hypoxia the DV dilates by about 60 % along its length (fetal sheep, Kiserud et al.),
+  which increases the shunting through the DV.
+scale: {D_DVin_mm: 1.6, D_DVout_mm: 1.6}

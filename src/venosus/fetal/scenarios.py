@@ -1,0 +1,84 @@
+"""Scenario files: named changes to the 36-week reference case (YAML).
+
+A scenario file::
+
+    name: narrow DV outlet (Table 8.4 case 6)
+    description: free text
+    gestational_age_weeks: 36      # optional: scale the reference case first (venosus.fetal.gestation)
+    parameters:                    # optional: any FetalCase field, in the units its name carries
+      D_DVout_mm: 1.6
+    scale:                         # optional: multiply fields of the (scaled) case
+      D_DVin_mm: 1.6
+
+Built-in scenarios live in ``venosus/data/scenarios/`` and are named by file stem
+(``venosus fetal run case6`` or ``venosus fetal run path/to/file.yaml``).
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from venosus.errors import InputError
+from venosus.fetal.case import FIELD_NAMES, FetalCase, case_from_mapping, check_case
+from venosus.fetal.gestation import scale_case
+from venosus.io.schema import Section, suggest
+
+
+def builtin_names() -> list[str]:
+    d = resources.files("venosus").joinpath("data/scenarios")
+    return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".yaml"))
+
+
+def _text(ref: str) -> tuple[str, str, Path | None]:
+    path = Path(ref)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        try:
+            return path.read_text(), str(path), path.parent
+        except OSError as exc:
+            raise InputError(f"{path}: cannot read the scenario file: {exc.strerror}") from None
+    names = builtin_names()
+    if ref not in names:
+        raise InputError(f"scenario '{ref}': no such file or built-in scenario{suggest(ref, names)} "
+                         f"(built-in: {', '.join(names)})")
+    text = resources.files("venosus").joinpath(f"data/scenarios/{ref}.yaml").read_text()
+    return text, f"built-in scenario '{ref}'", None
+
+
+def load_scenario(ref: str) -> FetalCase:
+    """A case from a scenario file path or a built-in scenario name."""
+    from venosus.oned.config import load_yaml
+
+    text, source, base_dir = _text(ref)
+    if base_dir is not None:
+        data = load_yaml(Path(ref))
+    else:
+        import yaml
+
+        data = yaml.safe_load(text)
+    return scenario_case(data, source, base_dir)
+
+
+def scenario_case(data, source: str, base_dir: Path | None = None) -> FetalCase:
+    s = Section(data, source)
+    case = FetalCase()
+    if s.has("gestational_age_weeks"):
+        case = scale_case(case, s.number("gestational_age_weeks", unit="weeks"))
+    name = s.string("name", case.name)
+    s.string("description", "")
+    if s.has("parameters"):
+        case = case_from_mapping(s.raw("parameters"), source, case)
+    if s.has("scale"):
+        sc = s.section("scale")
+        changes = {}
+        for key in sc.keys():
+            if key not in FIELD_NAMES or isinstance(getattr(case, key), str):
+                raise sc.error(key, f"cannot scale '{key}'{suggest(key, FIELD_NAMES)}")
+            changes[key] = getattr(case, key) * sc.positive(key)
+        sc.done()
+        case = case.replace(**changes)
+    s.done()
+    case = case.replace(name=name)
+    if case.ivc_waveform and base_dir is not None and not Path(case.ivc_waveform).is_absolute():
+        case = case.replace(ivc_waveform=str(base_dir / case.ivc_waveform))
+    return check_case(case, source)

@@ -25,7 +25,14 @@ _MISSING = object()
 
 
 def suggest(key: str, valid: list[str] | tuple[str, ...]) -> str:
-    """Return ``" (did you mean 'x'?)"`` for the nearest valid key, or ``""``."""
+    """Return ``" (did you mean 'x'?)"`` for the nearest valid key, or ``""``.
+
+    A valid key that extends the given one (a missing unit suffix, ``D_DVout`` -> ``D_DVout_mm``) wins
+    over the closest spelling.
+    """
+    longer = sorted((str(v) for v in valid if str(v).startswith(f"{key}_")), key=len)
+    if key and longer:
+        return f" (did you mean '{longer[0]}'?)"
     near = difflib.get_close_matches(str(key), [str(v) for v in valid], n=1, cutoff=0.5)
     if not near:
         lowered = {str(v).lower().replace("_", "").replace(" ", ""): v for v in valid}

@@ -140,3 +140,14 @@ def test_scenario_errors_name_the_parameter(tmp_path):
 def test_last_cycle_is_one_open_period(reference):
     t, c = last_cycle(reference.result.t, {"p": reference.result.probes["IUV"]["p"]}, 0.43)
     assert t[-1] - t[0] < 0.43 and t[-1] - t[0] > 0.43 - 2e-3
+
+
+def test_cord_model_delivers_the_same_junction_flow():
+    """uv_model: cord — a 1D umbilical vein with the UV&WJ wall and the left-lobe sink."""
+    r = run_case(FetalCase(uv_model="cord"))
+    o = r.outputs
+    assert o["periodic"]
+    t, c = last_cycle(r.result.t, {"q": r.result.probes["cord_in"]["q"]}, 0.43)
+    assert np.mean(c["q"]) * 60e6 == pytest.approx(205.2, rel=1e-6)
+    assert o["Q_IUV_ml_min"] == pytest.approx(96.7, rel=2e-3)
+    assert r.features["S_cm_s"] > r.features["D_cm_s"] > r.features["A_cm_s"]

@@ -59,9 +59,9 @@ def tube_law(law_key: tuple):
     from venosus.wall.tube import TubeGeometry
 
     kind, c1, k1, k2, dh, lam = law_key
-    geom = TubeGeometry.from_ratio(1e-3, dh / 2.0)  # unit inner radius; Ri/H = (D/H)/2
     if kind == "iso-exp":
         material = IsoExp.from_ck(c1, k1, k2)
+        geom = TubeGeometry.from_ratio(1e-3, dh / 2.0)  # unit inner radius; Ri/H = (D/H)/2
     else:
         material = cord_material()
         geom = cord_geometry()
@@ -104,7 +104,9 @@ def vessel_specs(case: FetalCase) -> list[VesselSpec]:
     if case.uv_model == "cord":
         specs.append(VesselSpec("cord", case.cord_length_mm * mm, case.D_IUV_mm * mm, case.D_IUV_mm * mm,
                                 ("cord", 0, 0, 0, 0, 1.0), 0.5))
-        specs.append(VesselSpec("HeL", 10 * mm, 2.0 * mm, 2.0 * mm, iuv_law + (case.DH_IUV, 1.0), 0.5))
+        # the minor veins to the left lobe, lumped into one short branch as wide as the IUV
+        specs.append(VesselSpec("HeL", 10 * mm, case.D_IUV_mm * mm, case.D_IUV_mm * mm,
+                                iuv_law + (case.DH_IUV, 1.0), 0.5))
     return specs
 
 

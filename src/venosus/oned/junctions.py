@@ -151,5 +151,7 @@ def solve_junction(m, nodes, signs, laws, par, tab, rho, A, q, p, lk, dw, cA, x,
             return False, it, res
         for r in range(n):
             x[r] = xt[r]
-        res = _residual(m, nodes, signs, laws, par, tab, rho, pn, qn, lk, dw, qs, ps, x, F, J, True)
+        res = new
+        if res > JUNCTION_TOL:  # another iteration: residual and Jacobian at the new point
+            res = _residual(m, nodes, signs, laws, par, tab, rho, pn, qn, lk, dw, qs, ps, x, F, J, True)
     return True, it, res

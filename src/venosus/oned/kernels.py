@@ -135,14 +135,12 @@ def maccormack_interior(law, par, tab, lo, hi, dt, dz, rho, delta, fric,
     r_rho = r / rho
     for i in range(lo, hi - 1):
         Ah[i] = A[i] - r * (q[i + 1] - q[i])
-    for i in range(lo, hi - 1):
         conv = delta * (q[i + 1] * q[i + 1] / A[i + 1] - q[i] * q[i] / A[i])
         qh[i] = q[i] - r * conv - r_rho * A[i] * (p[i + 1] - p[i]) - dt * fric * q[i] / A[i]
     # a non-positive Ah gives NaN or a wild state that the stability watch stops on
     update_pressure(law, par, tab, Ah, ph, dpdAh, lo, hi - 1)
     for i in range(lo + 1, hi - 1):
         A1[i] = 0.5 * (A[i] + Ah[i] - r * (qh[i] - qh[i - 1]))
-    for i in range(lo + 1, hi - 1):
         conv = delta * (qh[i] * qh[i] / Ah[i] - qh[i - 1] * qh[i - 1] / Ah[i - 1])
         q1[i] = 0.5 * (q[i] + qh[i] - r * conv - r_rho * Ah[i] * (ph[i] - ph[i - 1])
                        - dt * fric * qh[i] / Ah[i])

@@ -183,8 +183,9 @@ def pressure_path_figure(fres, path) -> Path:
         ax.plot([pth["x_mm"][-1], xe], [pth["mean"][-1], e["mean"]], ":", color=c, lw=1.2)
         yerr = [[max(0.0, e["mean"] - e["min"])], [max(0.0, e["max"] - e["mean"])]]
         ax.errorbar([xe], [e["mean"]], yerr=yerr, fmt="s", color=c, ms=7, capsize=4, lw=1.4)
-        ax.annotate(f"{e['name']}\nmean {e['mean']:.1f}", (xe, e["mean"]), xytext=(8, 0),
-                    textcoords="offset points", ha="left", va="center", fontsize=8, color=c)
+        ax.annotate(f"{e['name']}\nmean {e['mean']:.1f}", (xe, e["mean"]),
+                    xytext=(8, 0) if k == 0 else (0, -12), textcoords="offset points",
+                    ha="left" if k == 0 else "center", va="center" if k == 0 else "top", fontsize=8, color=c)
     # vessel extents: the DV path on the upper row, the LPV on the lower one (IUV shared)
     ymax = max(max(float(np.max(p["max"])), p["end"]["max"]) for p in paths)
     ymin = min(min(float(np.min(p["min"])), p["end"]["min"]) for p in paths)

@@ -338,7 +338,10 @@ def parse_sweep(data, source: str, base_dir: Path | None = None) -> SweepSpec:
     name = s.string("name")
     description = s.string("description", "")
     base_ref = s.string("base", "reference")
-    base = _base_case(base_ref, base_dir)
+    try:
+        base = _base_case(base_ref, base_dir)
+    except InputError as exc:
+        raise InputError(f"{source}: base: {exc}") from None
     fixed = ()
     if s.has("parameters"):
         raw = s.raw("parameters")

@@ -67,7 +67,7 @@ def summary_table(fres):
     table = Table(title=f"1D model against {REFERENCE_SOURCE}", title_justify="left")
     table.add_column("output", justify="left", no_wrap=True, min_width=24)
     for col, just in (("unit", "center"), ("1D model", "right"), ("thesis", "right"),
-                      ("model−thesis", "right"), ("relative", "right")):
+                      ("model - thesis", "right"), ("relative", "right")):
         table.add_column(col, justify=just)
     for r in comparison_rows(fres):
         d = _digits(r["unit"], r["key"])

@@ -22,6 +22,10 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 test-all: $(STAMP)
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || \
+	  { echo "installing chromium (Debian package) for the report browser test"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; } || \
+	  echo "warning: could not install chromium (not root?); tests/fetal/test_report_browser.py will skip" >&2
 	$(PY) -m pytest -q -m "slow or not slow"
 
 bench: $(STAMP)

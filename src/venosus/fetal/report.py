@@ -249,7 +249,7 @@ CAPTIONS = {
 
 
 def _comparison_table(rows) -> str:
-    out = ['<table><tr><th class="l">index</th><th class="l">description</th><th>unit</th>'
+    out = ['<table id="comparison-table"><tr><th class="l">index</th><th class="l">description</th><th>unit</th>'
            '<th>1D model</th><th>thesis FSI<br>(Table 8.4 case 2)</th><th>difference<br>(model &minus; '
            'thesis)</th><th>relative<br>difference</th></tr>']
     for r in rows:

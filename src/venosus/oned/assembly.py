@@ -36,6 +36,7 @@ class Arrays:
     j_off: np.ndarray
     j_vessel: np.ndarray
     j_side: np.ndarray
+    j_dx: np.ndarray  #: last step's (dA, dq, dt) per junction end: the Newton's first guess
 
 
 def assemble(net: Network) -> Arrays:
@@ -109,4 +110,5 @@ def assemble(net: Network) -> Arrays:
         j_off[k + 1] = len(j_vessel)
     return Arrays(off, dz, laws, par, tab, A0, deltas, frics, bc_kind, bc_vessel, bc_side, bc_par,
                   bc_state, bc_sig_kind, bc_sig_off, sig_data, np.zeros((nb, 3)), j_off,
-                  np.array(j_vessel, dtype=np.int64), np.array(j_side, dtype=np.int64))
+                  np.array(j_vessel, dtype=np.int64), np.array(j_side, dtype=np.int64),
+                  np.zeros((len(j_vessel), 3)))

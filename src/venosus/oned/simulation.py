@@ -125,7 +125,7 @@ class Simulation:
         self.t = stepper.advance(
             a.off, a.dz, a.laws, a.par, a.tab, self.A, self.q, self.p, self.dpdA, Ah, qh, ph, dpdAh,
             A1, q1, a.bc_kind, a.bc_vessel, a.bc_side, a.bc_par, a.bc_state, a.bc_sig_kind,
-            a.bc_sig_off, a.sig_data, a.bc_vol, a.j_off, a.j_vessel, a.j_side, self.net.blood.density,
+            a.bc_sig_off, a.sig_data, a.bc_vol, a.j_off, a.j_vessel, a.j_side, a.j_dx, self.net.blood.density,
             a.deltas, a.frics, o.cfl, o.dt or 0.0, o.characteristic_passes, self.t, t_stop, max_steps, self.info, self.fval,
             self._pi, self._pw, out_t, out_rows, out_k)
         if self.info[0] != stepper.OK:

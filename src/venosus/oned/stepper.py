@@ -85,7 +85,7 @@ def _end(off, v, side):
 @njit(cache=True)
 def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             bc_kind, bc_vessel, bc_side, bc_par, bc_state, bc_sig_kind, bc_sig_off, sig_data, bc_vol,
-            j_off, j_vessel, j_side, rho, deltas, frics, cfl, dt_fixed, passes, t, t_stop, max_steps,
+            j_off, j_vessel, j_side, j_dx, rho, deltas, frics, cfl, dt_fixed, passes, t, t_stop, max_steps,
             info, fval, probe_i, probe_w, out_t, out_rows, out_k):
     """Advance the network from t until t >= t_stop (see the module docstring); returns the new time.
 
@@ -186,10 +186,11 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                     v = j_vessel[j_off[k] + j]
                     side = j_side[j_off[k] + j]
                     i, nbr = _end(off, v, side)
-                    if it == 0:
+                    if it == 0:  # guess: the last step's change, extrapolated
                         Al, ql, dl = A[i], q[i], dpdA[i]
-                        xj[j] = A[i]
-                        xj[m + j] = q[i]
+                        e = j_off[k] + j
+                        xj[j] = A[i] + j_dx[e, 0] * dt / j_dx[e, 2] if j_dx[e, 2] > 0.0 else A[i]
+                        xj[m + j] = q[i] + j_dx[e, 1] * dt / j_dx[e, 2] if j_dx[e, 2] > 0.0 else q[i]
                     else:
                         Al = 0.5 * (A[i] + xj[j])
                         ql = 0.5 * (q[i] + xj[m + j])
@@ -220,6 +221,10 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             for j in range(m):
                 A1[nodes[j]] = xj[j]
                 q1[nodes[j]] = xj[m + j]
+                e = j_off[k] + j
+                j_dx[e, 0] = xj[j] - A[nodes[j]]
+                j_dx[e, 1] = xj[m + j] - q[nodes[j]]
+                j_dx[e, 2] = dt
         # -- make the end faces conservative --------------------------------------------------------------
         for v in range(nv):
             conservative_ends(off[v], off[v + 1], dt, dz[v], A, q, qh, A1, q1)

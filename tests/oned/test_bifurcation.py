@@ -89,3 +89,23 @@ def test_grid_convergence_of_the_incident_wave():
     p_inf = peaks[-1] + (peaks[-1] - peaks[-2]) / (2 ** orders[-1] - 1)
     assert p_inf == pytest.approx(P_INCIDENT, rel=5e-3)
     assert abs(peaks[-1] - P_INCIDENT) < abs(peaks[0] - P_INCIDENT)
+
+
+def test_wave_separation_at_s1(bifurcation_run):
+    """Eqs. 9.27-9.30 at S1: forward part = incident pulse, backward part = the reflection (0.5)."""
+    from venosus.oned.analysis import separate_waves
+
+    r = bifurcation_run
+    d = r.probes["S1"]
+    beta, A0 = V1["wall"]["laplace"]["beta"], V1["area"]
+    dpdA = Laplace(beta=beta).dp_dA(d["A"], A0)
+    w = separate_waves(d["p"], d["q"], d["A"], dpdA, RHO)
+    assert np.allclose(w.p_forward + w.p_backward, d["p"] - d["p"][0], atol=1e-9)
+    assert np.allclose(w.q_forward + w.q_backward, d["q"] - d["q"][0], atol=1e-15)
+    early = r.t < 0.22                       # only the incident wave has passed S1
+    late = (r.t > 0.22) & (r.t < 0.4)        # only the reflected wave passes S1
+    inc = w.p_forward[early].max()
+    assert inc == pytest.approx(P_INCIDENT, rel=0.01)
+    assert np.abs(w.p_backward[early]).max() < 0.01 * inc
+    assert w.p_backward[late].max() - w.p_backward[early][-1] == pytest.approx(0.5 * inc, rel=0.02)
+    assert np.abs(w.p_forward[late] - w.p_forward[early][-1]).max() < 0.01 * inc

@@ -86,7 +86,9 @@ def test_exponential_law_wave_speed_and_run():
     law = Exponential(b=8.55)
     A0 = np.array([3e-6])
     c = law.wave_speed(A0, A0, 1060.0)[0]
-    assert c == pytest.approx(np.sqrt(8.55 * 5 * 133.322 / 1060.0), rel=1e-12)  # c^2 = b p / rho at A = As
+    from venosus.units import MMHG
+
+    assert c == pytest.approx(np.sqrt(8.55 * 5 * MMHG / 1060.0), rel=1e-12)  # c^2 = b p / rho at A = As
     doc = {"blood": {"density": 1060.0, "viscosity": 0.004, "profile": {"power_law": 2}},
            "vessels": [{"name": "uv", "length": 0.05, "nodes": 51, "area": 3e-6,
                         "wall": {"exponential": {"b": 8.55}}}],

@@ -18,6 +18,7 @@ from venosus.fetal.case import FetalCase, check_case
 from venosus.fetal.network import build_network, first_estimate, vessel_specs
 from venosus.fetal.outputs import clinical_outputs, dv_waveform_features, last_cycle
 from venosus.oned.simulation import RunResult, Simulation
+from venosus.units import MMHG
 
 CALIBRATION_TOL = 5e-3
 CALIBRATION_MAXIT = 6
@@ -70,7 +71,7 @@ def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalRes
         if not res.summary["converged"]:
             raise ConvergenceError(
                 f"fetal case '{case.name}': no periodic state within {case.max_cycles} cycles (last "
-                f"cycle-to-cycle change {res.summary['cycle_change_Pa'][-1] / 133.322:.3g} mmHg > "
+                f"cycle-to-cycle change {res.summary['cycle_change_Pa'][-1] / MMHG:.3g} mmHg > "
                 f"{case.tolerance_mmHg:g} mmHg); raise max_cycles", iterations=case.max_cycles,
                 residual=res.summary["cycle_change_Pa"][-1])
         if not calibrate or worst < CALIBRATION_TOL:

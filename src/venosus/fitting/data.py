@@ -25,7 +25,7 @@ import numpy as np
 from venosus.errors import InputError
 from venosus.io.schema import suggest
 
-MMHG = 133.322387415
+from venosus.units import MMHG
 
 UNITS = {
     "p": {"Pa": 1.0, "kPa": 1e3, "mmHg": MMHG},

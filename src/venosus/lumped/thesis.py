@@ -18,16 +18,7 @@ from __future__ import annotations
 from venosus.lumped.compartment import UVCompartment
 from venosus.lumped.windkessel import Windkessel3
 
-#: 1 mmHg in Pa (conventional millimetre of mercury)
-MMHG = 133.322387415
-#: 1 ml in m^3
-ML = 1.0e-6
-#: mmHg s/ml -> Pa s/m^3
-MMHG_S_PER_ML = MMHG / ML
-#: ml/mmHg -> m^3/Pa
-ML_PER_MMHG = ML / MMHG
-#: ml/min -> m^3/s
-ML_PER_MIN = ML / 60.0
+from venosus.units import ML, ML_PER_MIN, ML_PER_MMHG, MMHG, MMHG_S_PER_ML  # noqa: F401 (re-exported)
 
 #: Table 8.3 and Sec. 8.2.2, in the thesis' clinical units
 TABLE_8_3 = {

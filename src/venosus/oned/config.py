@@ -16,6 +16,7 @@ import yaml
 from venosus.errors import InputError
 from venosus.io.schema import Section, printable
 from venosus.lumped import Resistance, UVCompartment, Windkessel3
+from venosus.units import MMHG
 from venosus.oned import boundaries as bc
 from venosus.oned.network import SIDES, Blood, End, Network, Probe, SolverOptions, Vessel
 from venosus.oned.signals import Constant, parse_signal, read_table
@@ -211,7 +212,7 @@ def _wall(s: Section, base: Path):
             law = Laplace(E=w.positive("E", unit="Pa"), h0=w.positive("h0", unit="m"),
                           nu=w.number("nu", 0.5, lo=0.0, hi=0.5))
     elif kind == "exponential":
-        law = Exponential(b=w.positive("b"), ps=w.positive("ps", 5.0 * 133.322, unit="Pa"))
+        law = Exponential(b=w.positive("b"), ps=w.positive("ps", 5.0 * MMHG, unit="Pa"))
     else:
         file = base / w.string("file")
         table = read_table(file, f"{s.source}: {s.path}.table.file", period=None,

@@ -36,7 +36,7 @@ from venosus.oned.network import Blood, End, Network, Probe, SolverOptions, Vess
 from venosus.oned.signals import Constant, read_table
 from venosus.oned.wall_laws import Laplace
 
-MMHG = 133.322
+from venosus.units import MMHG
 MAX_NODES = 1_000_000  #: nodes per vessel, as in the native reader
 SEGMENT_KEYS = ("label", "sn", "tn", "L", "E", "M", "R0", "Rp", "Rd", "h0", "gamma_profile", "Pext",
                 "outlet", "R1", "R2", "Cc", "Rt", "Pout", "inlet_impedance_matching", "inlet",

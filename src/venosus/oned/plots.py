@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-MMHG = 133.322
+from venosus.units import MMHG  # noqa: E402
 
 
 def probe_waveforms(result, path: Path, title: str = "") -> Path:

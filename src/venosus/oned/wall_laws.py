@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from venosus.errors import InputError
+from venosus.units import MMHG
 
 LAPLACE, EXPONENTIAL, TABULATED = 0, 1, 2
 NPAR = 6  #: width of an encoded parameter row
@@ -82,7 +83,7 @@ class Exponential:
     """
 
     b: float
-    ps: float = 5.0 * 133.322
+    ps: float = 5.0 * MMHG
 
     def pressure(self, A, A0):
         return self.ps * np.exp(self.b * (np.asarray(A) / A0 - 1.0))

@@ -17,7 +17,7 @@ import numpy as np
 
 from venosus.errors import InputError
 
-MMHG = 133.322387415
+from venosus.units import MMHG
 
 
 def parse_pressures(text: str) -> np.ndarray:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-MMHG = 133.322387415
+from venosus.units import MMHG
 
 
 def _plt():

@@ -20,7 +20,7 @@ from venosus.errors import ConvergenceError, InputError
 from venosus.wall.materials import Material
 from venosus.wall.tube import TubeGeometry, dp_dri, inflate
 
-MMHG = 133.322387415  # Pa
+from venosus.units import MMHG
 RHO_BLOOD = 1060.0  # kg/m^3, Sec. 8.2.2
 P_STANDARD = 5.0 * MMHG  # p_s of Eq. 7.3
 

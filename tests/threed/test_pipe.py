@@ -1,4 +1,5 @@
-"""Verification: steady Poiseuille flow with a lumped Resistance outlet, same solver as the bifurcation."""
+"""Verification in a tube with a lumped outlet, same solver and coupling as the bifurcation:
+steady Poiseuille (direct and Krylov solvers) and Womersley flow."""
 
 import pytest
 
@@ -23,3 +24,25 @@ def test_poiseuille_with_resistance_outlet_converges():
     order = np.log(coarse["err_Q"] / fine["err_Q"]) / np.log(coarse["mesh_size_m"] / fine["mesh_size_m"])
     assert order > 1.5
     assert fine["err_h"] < coarse["err_h"]
+
+
+def test_krylov_solver_gives_the_direct_answer():
+    case = pipe.PipeCase(h=1.0e-3)
+    direct = pipe.run_steady(MPI.COMM_WORLD, case, solver="direct")
+    krylov = pipe.run_steady(MPI.COMM_WORLD, case, solver="krylov")
+    for key in ("dp_Pa", "Q_ml_min", "h"):
+        assert krylov[key] == pytest.approx(direct[key], rel=1e-6), key
+
+
+def test_womersley_profile_flow_and_h_with_lumped_outlet():
+    case = pipe.PipeCase(h=0.7e-3)
+    coarse = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=20, periods=0.5)
+    fine = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.5)
+    assert fine["alpha"] == pytest.approx(2.95, abs=0.01)
+    # analytic Womersley solution of the tube + lumped resistance circuit
+    assert fine["err_dp"] < 0.03 and fine["err_Q"] < 0.04
+    assert fine["err_h"] < 0.02
+    assert fine["err_profile"] < 0.03
+    # backward Euler: the time error halves with the step
+    assert coarse["err_Q"] / fine["err_Q"] > 1.6
+    assert len(fine["history"]["t_s"]) == 20

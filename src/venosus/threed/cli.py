@@ -15,6 +15,10 @@ from venosus.errors import InputError
 def _geometry(args):
     from venosus.threed.geometry import Bifurcation
 
+    return Bifurcation.from_case(args.case, **_overrides(args))
+
+
+def _overrides(args) -> dict[str, float]:
     overrides = {}
     for item in args.set or []:
         if "=" not in item:
@@ -24,7 +28,7 @@ def _geometry(args):
             overrides[k.strip()] = float(v)
         except ValueError:
             raise InputError(f"--set {k}: {v!r} is not a number") from None
-    return Bifurcation.from_case(args.case, **overrides)
+    return overrides
 
 
 def _mesh(args) -> int:
@@ -58,7 +62,10 @@ def _pipe(args) -> int:
 
     comm = MPI.COMM_WORLD
     case = pipe.PipeCase(h=args.h * 1e-3)
-    res = pipe.run_steady(comm, case) if args.steady else pipe.run_womersley(comm, case, args.steps_per_period, args.periods)
+    if args.steady:
+        res = pipe.run_steady(comm, case, solver=args.solver)
+    else:
+        res = pipe.run_womersley(comm, case, args.steps_per_period, args.periods, solver=args.solver)
     out = pathlib.Path(args.out)
     if comm.rank == 0:
         out.mkdir(parents=True, exist_ok=True)
@@ -70,7 +77,23 @@ def _pipe(args) -> int:
 
 
 def _cfd(args) -> int:
-    raise InputError("venosus dv cfd is not implemented yet (bifurcation CFD with lumped ends: see docs/threed.md)")
+    from mpi4py import MPI
+
+    from venosus.threed import cfd
+
+    _geometry(args)  # validates --case and --set before any meshing
+    cfg = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
+                        solver=args.solver, wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
+                        fields_every=args.fields_every)
+    comm = MPI.COMM_WORLD
+    res = cfd.run(comm, cfg, pathlib.Path(args.out), log=lambda m: print(m, flush=True))
+    if comm.rank == 0:
+        ref = res["extra"]["thesis_CFD"] or {}
+        for key in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "h_DVout", "h_LPV", "h_IUV", "PIV_DVout"):
+            thesis = f" (thesis CFD {ref[key]:.2f})" if key in ref else ""
+            print(f"{key} = {res[key]:.3f}{thesis}")
+        print(f"{res['timing']['seconds_per_cycle']:.1f} s per cardiac cycle on {comm.size} rank(s)")
+    return 0
 
 
 def register(sub) -> None:
@@ -93,12 +116,21 @@ def register(sub) -> None:
     q.add_argument("--h", type=float, default=0.6, help="mesh size in mm (tube R = 1.5 mm, L = 10 mm)")
     q.add_argument("--steps-per-period", type=int, default=80)
     q.add_argument("--periods", type=float, default=1.0)
+    q.add_argument("--solver", choices=("direct", "krylov"), default="direct")
     q.add_argument("--out", default="dv_pipe")
     q.set_defaults(func=_pipe)
 
-    c = dv.add_parser("cfd", help="rigid-wall CFD of a Table 8.4 case with lumped ends (not implemented yet)")
+    c = dv.add_parser("cfd", help="rigid-wall CFD of a Table 8.4 case with lumped ends (summary.json, figures, XDMF)")
     c.add_argument("--case", type=int, default=1)
     c.add_argument("--grid", type=int, default=2)
+    c.add_argument("--cycles", type=int, default=3, help="cardiac cycles after the ramp (0.43 s each)")
+    c.add_argument("--ramp", type=float, default=0.2, help="initialisation ramp (s)")
+    c.add_argument("--solver", choices=("direct", "krylov"), default="krylov")
+    c.add_argument("--wave-speed", type=float, default=None,
+                   help="constant wave speed (m/s) for Zc = rho c / A; default: tube model of Table 8.2")
+    c.add_argument("--fields-every", type=int, default=4, help="XDMF output every N steps of the last cycle (0: none)")
+    c.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="override a geometry parameter (mm / deg), e.g. notch_radius=0.5")
     c.add_argument("--out", default="dv_cfd")
     c.set_defaults(func=_cfd)
 

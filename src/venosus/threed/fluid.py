@@ -19,7 +19,8 @@ depend on ``P*``, Eq. 8.25). Within an iteration the discrete problem is linear,
 face pressures ``P`` is ``x(P) = x0 + sum_i (P_i - P0_i) y_i`` where ``y_i`` solves the system for a unit
 pressure on face i; the face flows are ``Q = Q0 + G (P - P0)`` with ``G_ji = Q_j(y_i)``. The coupled
 face pressures then solve the 3 x 3 system ``(I - diag(b) G) P = a + diag(b) (Q0 - G P0)`` (a Newton
-step on the interface, exact when ``G`` is current; the direct solver refreshes ``G`` every
+step on the interface, exact when ``G`` is current; when ``a, b`` depend on ``P*`` through
+``Zc(P*)``, their finite-difference derivative, with ``P* ~ P``, joins the Jacobian; the direct solver refreshes ``G`` every
 iteration from its factorisation, the Krylov solver every ``jacobian_every`` steps, which makes it
 an interface quasi-Newton method). A step has converged when the relative velocity update and the
 relative interface residual ``P - (a + b Q)`` are below ``rtol``; otherwise
@@ -253,11 +254,19 @@ class NavierStokes:
             self._split()
             Q0 = np.array([self._fvec[k].dot(x) for k in names])
             P3 = {k: self.mean_pressure(k) for k in names}
-            coef = ends(dict(zip(names, Q0)), P3)
+            Qd = dict(zip(names, Q0))
+            coef = ends(Qd, P3)
             a = np.array([coef[k][0] for k in names], dtype=float)
             bq = np.array([coef[k][1] for k in names], dtype=float)
             r = P - (a + bq * Q0)
-            dP = np.linalg.solve(np.eye(len(names)) - bq[:, None] * self._G, -r)
+            # the lumped coefficients may depend on P* (Zc(P*), Eq. 8.25): with P* ~ P, add their
+            # derivative to the interface Jacobian (finite difference of the cheap lumped side)
+            eps = 1e-4 * max(float(np.max(np.abs(P))), 1.0)
+            coef_e = ends(Qd, {k: v + eps for k, v in P3.items()})
+            dT = np.array([(coef_e[k][0] + coef_e[k][1] * q) - (coef[k][0] + coef[k][1] * q)
+                           for k, q in zip(names, Q0)]) / eps
+            J = np.eye(len(names)) - bq[:, None] * self._G - np.diag(dT)
+            dP = np.linalg.solve(J, -r)
             for k, d in zip(names, dP):
                 x.axpy(d, self._y[k])
             P = P + dP
@@ -269,6 +278,8 @@ class NavierStokes:
             if not (np.isfinite(res_u) and np.isfinite(res_c)):
                 raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
                                        residual=float("nan"))
+            import os
+            if os.environ.get("NSDBG"): print("   ", it, f"{res_u:.2e} {res_c:.2e}", P, flush=True)
             if it > 1 and res_u < prm.rtol and res_c < prm.rtol:
                 break
         else:

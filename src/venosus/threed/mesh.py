@@ -126,9 +126,47 @@ def build(geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2, wall
     gmsh.model.mesh.generate(3)
     gmsh.model.mesh.optimize("Netgen")
     if order > 1:
-        gmsh.option.setNumber("Mesh.HighOrderOptimize", 1)  # untangle curved cells near the wall
         gmsh.model.mesh.setOrder(order)
+        if order == 2:
+            straighten_inverted([fluid] + ([solid] if solid is not None else []))
     return quality(fluid)
+
+
+#: edges of gmsh's 10-node tetrahedron: node 4 + i lies on the edge (a, b) of vertices
+_TET10_EDGES = ((0, 1), (1, 2), (2, 0), (3, 0), (3, 2), (3, 1))
+
+
+def straighten_inverted(volumes: list[int], threshold: float = 0.02, passes: int = 4) -> int:
+    """Fall back to straight edges in badly curved cells: move the edge nodes of every second-order
+    tetrahedron whose scaled Jacobian (minSICN) is below ``threshold`` to their edge midpoints.
+
+    Curving the boundary facets of thin near-wall cells (``setOrder(2)``) can invert them (grid 1
+    had minSICN -0.10; gmsh's HighOrderElastic optimiser only reached -0.003 and its HighOrder
+    optimiser aborted). Straightening a few cells locally gives up a little wall curvature there.
+    Returns the number of cells straightened."""
+    import gmsh
+
+    done = 0
+    for _ in range(passes):
+        bad = []
+        for v in volumes:
+            types, tags, nodes = gmsh.model.mesh.getElements(3, v)
+            for etype, et, en in zip(types, tags, nodes):
+                if gmsh.model.mesh.getElementProperties(etype)[3] != 10:
+                    continue
+                q = np.asarray(gmsh.model.mesh.getElementQualities(np.asarray(et, dtype=np.uint64), "minSICN"))
+                en = np.asarray(en).reshape(-1, 10)
+                bad.extend(en[q < threshold])
+        if not bad:
+            break
+        for cell in bad:
+            xyz = [np.asarray(gmsh.model.mesh.getNode(int(t))[0]) for t in cell[:4]]
+            for i, (a, b) in enumerate(_TET10_EDGES):
+                tag = int(cell[4 + i])
+                _, par, dim, _ = gmsh.model.mesh.getNode(tag)
+                gmsh.model.mesh.setNode(tag, list(0.5 * (xyz[a] + xyz[b])), list(par) if dim > 0 else [])
+        done += len(bad)
+    return done
 
 
 def _classify_solid(geom: Bifurcation, surfaces: list[int], interface: set[int]) -> dict[str, list[int]]:

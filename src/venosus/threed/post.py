@@ -2,7 +2,10 @@
 
 A section is a disc (centre, unit normal along the flow, bounding radius). It is sampled on a
 Cartesian grid of ``n x n`` points in its plane; points outside the mesh (outside the lumen) carry
-no weight, so the area A is the measure of the lumen cut by the plane. ``Q = sum (u.n) dA``,
+no weight, so the area A is the measure of the lumen cut by the plane. Only the connected part of
+the cut that contains the centre (or, if the centre is outside, the largest part) counts, so a
+section disc that reaches into a neighbouring vessel (the IUV next to the DV isthmus) does not pick
+it up. ``Q = sum (u.n) dA``,
 ``Vmax = max (u.n)`` (Eq. 8.3), ``Vmean = Q / A`` (Eq. 8.2) and ``h = Vmean / Vmax`` (Eq. 8.4).
 Cycle means and PIV (Eqs. 8.5-8.8) work on time histories with spline interpolation for the extrema
 (Sec. 8.3.4).
@@ -28,6 +31,7 @@ class SectionSampler:
 
     def __init__(self, mesh, section: Section, n: int = 80):
         from dolfinx import geometry
+        from scipy import ndimage
 
         c = np.asarray(section.centre, float)
         nrm = np.asarray(section.normal, float) / np.linalg.norm(section.normal)
@@ -50,12 +54,23 @@ class SectionSampler:
         rank = np.where(local, mesh.comm.rank, mesh.comm.size)
         owner = np.empty_like(rank)
         mesh.comm.Allreduce(rank, owner, op=MPI.MIN)
-        mine = owner == mesh.comm.rank
+        inside = owner < mesh.comm.size
+        grid = np.zeros((n, n), dtype=bool)
+        grid[keep] = inside
+        labels, count = ndimage.label(grid)
+        if count > 1:
+            lab = labels[keep]
+            centre = labels[n // 2, n // 2] or labels[(n - 1) // 2, (n - 1) // 2]
+            if centre == 0:
+                centre = 1 + int(np.argmax(np.bincount(lab[lab > 0])[1:]))
+            inside &= lab == centre
+        mine = (owner == mesh.comm.rank) & inside
         self.idx = np.flatnonzero(mine)
         self.points = pts[self.idx]
         self.cells = np.array([cells.links(i)[0] for i in self.idx], dtype=np.int32)
-        self.area = float(np.count_nonzero(owner < mesh.comm.size)) * self.dA
+        self.area = float(np.count_nonzero(inside)) * self.dA
         self.coords = np.column_stack([(pts - c) @ e1, (pts - c) @ e2])
+        self.n, self.keep = n, keep  # the sampling grid, for images of the section
 
     def normal_velocity(self, u) -> np.ndarray:
         """u.n at all section points inside the lumen (gathered on every rank; NaN outside)."""

@@ -1,0 +1,133 @@
+"""The lumped ends of the bifurcation (Sec. 8.2.2, Table 8.3) with the impedance Zc = rho c(P*)/A**.
+
+* Gamma_IUV: the UV compartment (Eqs. 8.15, 8.24), compliance of Table 8.3, placental inflow
+  ``Q0 = 96.7 ml/min`` (Eq. 8.21);
+* Gamma_LPV: the HeR three-element Windkessel (Eqs. 8.14, 8.23), reservoir ``P0,HeR = 4.3 mmHg``;
+* Gamma_DV: the IVC Windkessel, reservoir ``P0W,IVC(t) = P0,IVC + PA PW(t)`` (Eq. 8.22, waveform of
+  :mod:`venosus.threed.ivc`), ``P0,IVC = 1.4 mmHg``.
+
+All presets come from :mod:`venosus.lumped.thesis`. The series element of each block is the
+characteristic impedance of its face, ``Zc* = rho c(P*) / A**`` (Eqs. 8.16, 8.25), re-evaluated every
+nonlinear iteration from the face's mean pressure ``P*`` and area ``A**``. The wave speed ``c(P)``
+comes from the wall-mechanics tube model (:func:`venosus.wall.pressure_area.wave_speed`, Bramwell-Hill)
+with the Table 8.2 materials -- the isotropic exponential energy of Eq. 8.12, ``c1, k1, k2`` of the
+LPV/IUV for Gamma_IUV and Gamma_LPV and of the DV for Gamma_DV -- on an unloaded tube whose inner
+radius is the face radius and whose thickness follows D/H = 11 (IUV, LPV) and 18 (DV outlet) of
+Sec. 8.2.2, with no axial pre-stretch (lambda_z = 1). These tube choices are documented
+assumptions (the thesis took c(P) from a static analysis of its own solid, Fig. 8.5). It is
+tabulated once on 0.25-20 mmHg and interpolated (held constant outside). A constant wave speed can
+be given instead (``wave_speed_m_s``).
+
+Initialisation (Sec. 8.2.2: "ramping up boundary values" from zero load). All boundary values are
+ramped smoothly from zero over ``t_ramp``; the IVC pulsation runs with phase ``t - t_ramp`` so that
+the cardiac cycles start after the ramp. Starting the compliances empty would not reach the
+physiological state in three cycles: the HeR compliance (3 ml/mmHg) and the UV compliance must be
+filled through the model's small resistances, a time scale of seconds (measured: the IUV pressure
+was still 2.6 mmHg and the LPV flow reversed 0.48 s after the start). So during the ramp every
+compliance is scaled by :data:`RAMP_COMPLIANCE_FACTOR`, which makes the blocks quasi-static (the UV
+compartment delivers its inflow, the Windkessels act as R1 + R2); their states then carry the
+steady values into the cycles, where the Table 8.3 compliances apply (:func:`release`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from venosus import lumped
+from venosus.errors import InputError
+from venosus.lumped import thesis
+from venosus.threed import ivc
+from venosus.threed.coupling import LumpedEnd
+
+#: Table 8.2 (c1 Pa, k1 Pa, k2 -) and the D/H ratios of Sec. 8.2.2
+MATERIALS = {"LPV_IUV": (1320.5, 702.0, 5.5), "DV": (374.4, 1128.9, 6.2)}
+FACE_WALL = {"IUV": ("LPV_IUV", 11.0), "LPV": ("LPV_IUV", 11.0), "DV": ("DV", 18.0)}
+P_TABLE_MMHG = np.linspace(0.25, 20.0, 80)
+RAMP_COMPLIANCE_FACTOR = 1e-3
+
+
+@dataclass(frozen=True)
+class EndsConfig:
+    PA_IVC_mmHg: float = 3.0
+    Q0_ml_min: float = thesis.Q0_UV_STAR_ML_MIN
+    P0_IVC_mmHg: float = thesis.P0_IVC_MMHG
+    P0_HeR_mmHg: float = thesis.P0_HER_MMHG
+    period: float = ivc.PERIOD
+    t_ramp: float = 0.2
+    wave_speed_m_s: float | None = None  # None: tube model of the Table 8.2 materials
+    rho: float = 1060.0
+
+    def __post_init__(self):
+        if self.wave_speed_m_s is not None and not self.wave_speed_m_s > 0:
+            raise InputError(f"wave speed {self.wave_speed_m_s!r} m/s: expected > 0")
+        if not self.period > 0 or self.t_ramp < 0:
+            raise InputError("period must be > 0 and t_ramp >= 0")
+
+
+def wave_speed_table(face: str, radius_m: float) -> np.ndarray:
+    """Bramwell-Hill c (m/s) at :data:`P_TABLE_MMHG` for the tube model of ``face``."""
+    from venosus.wall.materials import IsoExp
+    from venosus.wall.pressure_area import wave_speed
+    from venosus.wall.tube import TubeGeometry
+
+    mat, d_over_h = FACE_WALL[face]
+    c1, k1, k2 = MATERIALS[mat]
+    tube = TubeGeometry.from_thickness(radius_m, 2 * radius_m / d_over_h)
+    return np.asarray(wave_speed(IsoExp.from_ck(c1, k1, k2), tube, 1.0, P_TABLE_MMHG * thesis.MMHG), float)
+
+
+class Impedance:
+    """``Zc(P, A) = rho c(P) / A`` for one face (callable as ``LumpedEnd.zc``)."""
+
+    def __init__(self, rho: float, c_table: np.ndarray | float):
+        self.rho, self.c = rho, np.atleast_1d(np.asarray(c_table, float))
+
+    def wave_speed(self, P: float) -> float:
+        if self.c.size == 1:
+            return float(self.c[0])
+        return float(np.interp(P / thesis.MMHG, P_TABLE_MMHG, self.c))
+
+    def __call__(self, P: float, A: float) -> float:
+        return lumped.characteristic_impedance(self.rho, self.wave_speed(P), A)
+
+
+def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str, float]) -> dict[str, LumpedEnd]:
+    """The three :class:`LumpedEnd` of the model, at rest (zero pressure and flow) at t = 0."""
+    mm = thesis.MMHG
+    zc = {}
+    for face, r in radii_m.items():
+        table = cfg.wave_speed_m_s if cfg.wave_speed_m_s is not None else wave_speed_table(face, r)
+        zc[face] = Impedance(cfg.rho, table)
+    z0 = {k: zc[k](0.0, areas[k]) for k in zc}
+
+    def ramp(t):
+        return ivc.ramp(t, cfg.t_ramp)
+
+    uv = thesis.uv_compartment(z0["IUV"], cfg.Q0_ml_min * thesis.ML_PER_MIN)
+    her = thesis.her_windkessel(z0["LPV"], cfg.P0_HeR_mmHg * mm)
+    ivc_wk = thesis.ivc_windkessel(z0["DV"], cfg.P0_IVC_mmHg * mm)
+    q0, p_her = uv.Q0, her.p_out
+
+    def p_ivc(t):
+        return ramp(t) * (cfg.P0_IVC_mmHg + cfg.PA_IVC_mmHg * float(ivc.pw(t - cfg.t_ramp, cfg.period))) * mm
+
+    ends = {
+        "IUV": LumpedEnd(uv, lumped.UVCompartmentState(p=0.0, q=0.0, zc=z0["IUV"], q0=0.0),
+                         forcing=lambda t: ramp(t) * q0, zc=zc["IUV"]),
+        "LPV": LumpedEnd(her, her.state_at(0.0, 0.0, 0.0), forcing=lambda t: ramp(t) * p_her, zc=zc["LPV"]),
+        "DV": LumpedEnd(ivc_wk, ivc_wk.state_at(0.0, 0.0, 0.0), forcing=p_ivc, zc=zc["DV"]),
+    }
+    for e in ends.values():
+        e.physiological = e.block
+        if cfg.t_ramp > 0:
+            e.block = dataclasses.replace(e.block, C=e.block.C * RAMP_COMPLIANCE_FACTOR)
+    return ends
+
+
+def release(ends: dict[str, LumpedEnd]) -> None:
+    """End of the initialisation: switch every block to its Table 8.3 compliance."""
+    for e in ends.values():
+        e.block = e.physiological

@@ -1,0 +1,145 @@
+"""Reduction of a bifurcation CFD run to the Table 8.4 columns, plus figures and history CSV.
+
+Over the last cardiac cycle (period T, samples from its start to its end):
+
+* ``Qsplit_DV_IUV`` = mean Q through Gamma_DV / mean Q into Gamma_IUV (Eq. 8.6 means);
+* ``h_X`` = Q-bar / (Vmax-bar A-bar) (Eq. 8.5) at section X; ``h_DVin``, ``Vmax_DVin_cm_s``,
+  ``Vmean_DVin_cm_s`` and ``PIV_DVin`` are means over the three DV-inlet sections (2 mm sample
+  volume); ``Vmean`` is Q/A per instant, then cycle-averaged;
+* ``PIV_X`` = (max Vmax - min Vmax) / Vmax-bar (Eq. 8.8) with spline extrema (Sec. 8.3.4);
+* ``DPI_*`` are null: the walls are rigid.
+
+Figures: ``velocity_profiles.png``, u.n over the DV sections at the instants t1-t4 of Fig. 8.8
+(from Vmax at the isthmus section DVin_0: t1 the A nadir = cycle minimum, t2 the S peak, t3 the ES
+nadir, t4 the D peak; t2 and t4 are the two largest local maxima, in cycle order after t1, t3 the
+minimum between them), and ``histories.png`` (face flows and pressures, Vmax at DVin_0).
+"""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+
+from venosus.threed import post
+from venosus.threed.cases import CFD_REFERENCE, case_inputs
+
+DVIN = ("DVin_0", "DVin_1", "DVin_2")
+
+
+def _window(hist, last_start):
+    i0 = max(last_start - 1, 0)
+    return i0, np.asarray(hist["t_s"][i0:], float)
+
+
+def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict:
+    i0, t = _window(hist, last_start)
+
+    def arr(key):
+        return np.asarray(hist[key][i0:], float)
+
+    T = t[-1] - t[0]
+    sec = {}
+    for name in ("DVin_0", "DVin_1", "DVin_2", "DVout", "IUV", "LPV"):
+        Q, A, vmax = arr(f"{name}_Q"), arr(f"{name}_A"), arr(f"{name}_Vmax")
+        sec[name] = {"h": post.averaged_h(t, Q, A, vmax, T), "Vmax": post.cycle_mean(t, vmax, T),
+                     "Vmean": post.cycle_mean(t, Q / A, T), "PIV": post.piv(t, vmax, T),
+                     "Q_ml_min": post.cycle_mean(t, Q, T) * 6e7}
+    q_dv = post.cycle_mean(t, arr("Q_DV_ml_min"), T)
+    q_iuv = -post.cycle_mean(t, arr("Q_IUV_ml_min"), T)
+    q_lpv = post.cycle_mean(t, arr("Q_LPV_ml_min"), T)
+
+    def dvin(q):
+        return float(np.mean([sec[s][q] for s in DVIN]))
+
+    out = {"case": case, "model": "CFD", **case_inputs(case)}
+    out.update({"D_LPV_mm": geom.D_LPV, "D_DVin_mm": geom.D_DVin, "D_DVout_mm": geom.D_DVout, "D_IUV_mm": geom.D_IUV})
+    out.update({
+        "Qsplit_DV_IUV": q_dv / q_iuv,
+        "h_LPV": sec["LPV"]["h"], "h_DVin": dvin("h"), "h_DVout": sec["DVout"]["h"], "h_IUV": sec["IUV"]["h"],
+        "Vmax_DVin_cm_s": 100 * dvin("Vmax"), "Vmax_DVout_cm_s": 100 * sec["DVout"]["Vmax"],
+        "Vmean_DVin_cm_s": 100 * dvin("Vmean"), "Vmean_DVout_cm_s": 100 * sec["DVout"]["Vmean"],
+        "PIV_DVin": dvin("PIV"), "PIV_DVout": sec["DVout"]["PIV"], "DPI_DVin": None, "DPI_DVout": None,
+    })
+    out["extra"] = {
+        "Q_IUV_ml_min": q_iuv, "Q_DV_ml_min": q_dv, "Q_LPV_ml_min": q_lpv,
+        "mass_balance_rel": (q_iuv - q_dv - q_lpv) / q_iuv,
+        "P_IUV_mmHg": post.cycle_mean(t, arr("P_IUV_mmHg"), T), "P_DV_mmHg": post.cycle_mean(t, arr("P_DV_mmHg"), T),
+        "P_LPV_mmHg": post.cycle_mean(t, arr("P_LPV_mmHg"), T),
+        "sections": sec, "period_s": period, "window_s": [float(t[0]), float(t[-1])],
+        "max_nonlinear_iterations": int(max(hist["iterations"])),
+        "thesis_CFD": CFD_REFERENCE.get(case),
+    }
+    return out
+
+
+def write_history(path, hist: dict) -> None:
+    keys = list(hist)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(keys)
+        for row in zip(*(hist[k] for k in keys)):
+            w.writerow([f"{v:.9g}" for v in row])
+
+
+def instants(t, vmax) -> dict[str, float]:
+    """t1-t4 of Fig. 8.8 from the isthmus Vmax history of one cycle (see the module docstring)."""
+    from scipy.interpolate import CubicSpline
+
+    tt = np.linspace(t[0], t[-1], 40 * len(t))
+    y = CubicSpline(t, vmax)(tt)
+    i1 = int(np.argmin(y))
+    order = np.r_[np.arange(i1, len(tt)), np.arange(0, i1)]  # cycle order from the A nadir
+    yo = y[order]
+    peaks = [i for i in range(1, len(yo) - 1) if yo[i] >= yo[i - 1] and yo[i] > yo[i + 1]]
+    if len(peaks) >= 2:
+        p2, p4 = sorted(sorted(peaks, key=lambda i: -yo[i])[:2])
+        i3 = p2 + int(np.argmin(yo[p2:p4 + 1]))
+    else:  # no double-humped profile: quarter cycles after the nadir
+        n = len(yo)
+        p2, i3, p4 = n // 4, n // 2, 3 * n // 4
+    return {"t1": float(tt[i1]), "t2": float(tt[order[p2]]), "t3": float(tt[order[i3]]), "t4": float(tt[order[p4]])}
+
+
+def figures(out, hist, last_start, samplers, profiles, summary) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    i0, t = _window(hist, last_start)
+    vmax = np.asarray(hist["DVin_0_Vmax"][i0:], float)
+    inst = instants(t, vmax)
+    summary["extra"]["instants_s"] = inst
+    names = list(samplers)
+    fig, axes = plt.subplots(len(names), 4, figsize=(12, 3 * len(names)), squeeze=False)
+    vmax_all = max(np.nanmax(np.abs(np.asarray(p))) for p in profiles.values())
+    for j, (label, ti) in enumerate(inst.items()):
+        k = int(np.argmin(np.abs(t - ti)))
+        for i, name in enumerate(names):
+            s, ax = samplers[name], axes[i, j]
+            img = np.full((s.n, s.n), np.nan)
+            img[s.keep] = profiles[name][k]
+            r = float(np.max(np.abs(s.coords))) * 1e3
+            im = ax.imshow(img * 100, origin="lower", extent=(-r, r, -r, r), vmin=-10, vmax=vmax_all * 100,
+                           cmap="viridis")
+            ax.set_title(f"{name}, {label} = {t[k]:.3f} s", fontsize=9)
+            ax.set_xlabel("mm", fontsize=8)
+    fig.colorbar(im, ax=axes, label="u.n (cm/s)", shrink=0.6)
+    fig.suptitle(f"case {summary['case']}: velocity normal to the DV sections at t1-t4 (Fig. 8.8)")
+    fig.savefig(out / "velocity_profiles.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    tt = np.asarray(hist["t_s"])
+    for k, sgn in (("IUV", -1), ("DV", 1), ("LPV", 1)):
+        ax[0].plot(tt, sgn * np.asarray(hist[f"Q_{k}_ml_min"]), label=k)
+        ax[1].plot(tt, hist[f"P_{k}_mmHg"], label=k)
+    ax[2].plot(tt, 100 * np.asarray(hist["DVin_0_Vmax"]), label="Vmax DV isthmus")
+    ax[2].plot(tt, 100 * np.asarray(hist["DVout_Vmax"]), label="Vmax DV outlet")
+    for a, lab in zip(ax, ("Q (ml/min)", "face pressure (mmHg)", "Vmax (cm/s)")):
+        a.set_ylabel(lab)
+        a.legend(fontsize=8)
+    ax[2].set_xlabel("t (s)")
+    fig.savefig(out / "histories.png", dpi=110)
+    plt.close(fig)

@@ -82,12 +82,12 @@ def dv_velocity_figure(fres, path) -> Path:
     p_dv = hist["p"][m] / MMHG
 
     fig, (ax, bx) = _figure(8.0, 6.2, 2, 1, sharex=True, gridspec_kw={"height_ratios": [1.6, 1.0]})
-    ax.plot(tt, vmax, color=MODEL_COLOUR, lw=2.0, label=f"Vmax = Vmean / h  (h = {hist['h']:g})")
-    ax.plot(tt, vmean, color=MODEL_COLOUR, lw=1.0, ls="--", alpha=0.8, label="Vmean = Q / A (1D)")
+    ax.plot(tt, vmax, color=MODEL_COLOUR, lw=2.0, label=f"Vmax = Vmean/h (h = {hist['h']:g})")
+    ax.plot(tt, vmean, color=MODEL_COLOUR, lw=1.0, ls="--", alpha=0.8, label="Vmean = Q/A (1D)")
     ref = REFERENCE_CASE2.get("Vmax_DVin_cm_s")
     if ref is not None:
         ax.axhline(ref, color=THESIS_COLOUR, lw=1.2, ls=":",
-                   label=f"thesis time-averaged Vmax ({ref:g} cm/s, Table 8.4 case 2)")
+                   label=f"thesis mean Vmax {ref:g} cm/s (Table 8.4 case 2)")
     colours = {"S": "#c0392b", "D": "#27ae60", "A": "#8e44ad"}
     for key in ("S", "D", "A"):
         v = feat.get(f"{key}_cm_s")
@@ -106,10 +106,14 @@ def dv_velocity_figure(fres, path) -> Path:
                 a.axvline(x, color=colours[key], lw=0.7, ls=":", alpha=0.7)
     ax.axvline(T, color="0.5", lw=0.8)
     ax.set_ylabel("DV-inlet velocity (cm/s)")
-    lo = min(0.0, float(np.min(vmean)) * 1.2)
-    ax.set_ylim(lo, float(np.max(vmax)) * 1.22)
-    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
-    ax.set_title(f"Ductus venosus inlet velocity, last two cycles (T = {T * 1000:.0f} ms)\n{case.name}",
+    v_lo = min(float(np.min(vmax)), float(np.min(vmean)), 0.0)
+    v_hi = max(float(np.max(vmax)), ref or 0.0)
+    span = v_hi - v_lo
+    ax.set_ylim(v_lo - (0.25 * span if v_lo < 0 else 0.0), v_hi + 0.18 * span)
+    if v_lo < 0:
+        ax.axhline(0.0, color="0.3", lw=0.8)  # reversed flow below
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, fontsize=8, frameon=False)
+    fig.suptitle(f"Ductus venosus inlet velocity, last two cycles (T = {T * 1000:.0f} ms)\n{case.name}",
                  fontsize=10)
     _style(ax)
 
@@ -118,7 +122,7 @@ def dv_velocity_figure(fres, path) -> Path:
     bx.set_ylabel("pressure (mmHg)")
     bx.set_xlabel("time (s), last two cardiac cycles")
     bx.set_xlim(0, 2 * T)
-    bx.legend(loc="upper left", fontsize=8, framealpha=0.9)
+    bx.legend(loc="best", fontsize=8, framealpha=0.9)
     _style(bx)
     return _save(fig, path)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from venosus.fetal.outputs import REFERENCE_CASE2, ivc_signal, last_cycle, site_history
-from venosus.lumped.thesis import MMHG
+from venosus.units import MMHG
 
 MODEL_COLOUR = "#1f5fa8"
 THESIS_COLOUR = "#d9822b"

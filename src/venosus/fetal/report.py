@@ -23,7 +23,7 @@ from venosus.fetal.case import FetalCase
 from venosus.fetal.outputs import ML_MIN, REFERENCE_CASE2, ivc_signal, last_cycle, site_history
 from venosus.fetal.plots import FIGURES
 from venosus.io.results import write_json
-from venosus.lumped.thesis import MMHG
+from venosus.units import MMHG
 
 REFERENCE_SOURCE = "thesis Table 8.4, case 2 (3D FSI, PA_IVC = 3 mmHg)"
 SITES = ("DVin", "DVout", "IUV", "LPV")

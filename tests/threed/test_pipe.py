@@ -27,11 +27,14 @@ def test_poiseuille_with_resistance_outlet_converges():
 
 
 def test_krylov_solver_gives_the_direct_answer():
-    case = pipe.PipeCase(h=1.0e-3)
-    direct = pipe.run_steady(MPI.COMM_WORLD, case, solver="direct")
-    krylov = pipe.run_steady(MPI.COMM_WORLD, case, solver="krylov")
-    for key in ("dp_Pa", "Q_ml_min", "h"):
+    # time-accurate steps (the regime of the bifurcation runs; the Krylov preconditioner is built
+    # for the mass-dominated velocity block, not for the dt = 1 s steady march)
+    case = pipe.PipeCase(h=0.7e-3)
+    direct = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="direct")
+    krylov = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="krylov")
+    for key in ("dp_Pa", "h"):
         assert krylov[key] == pytest.approx(direct[key], rel=1e-6), key
+    assert np.allclose(krylov["history"]["h"], direct["history"]["h"], rtol=1e-6)
 
 
 def test_womersley_profile_flow_and_h_with_lumped_outlet():

@@ -278,8 +278,6 @@ class NavierStokes:
             if not (np.isfinite(res_u) and np.isfinite(res_c)):
                 raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
                                        residual=float("nan"))
-            import os
-            if os.environ.get("NSDBG"): print("   ", it, f"{res_u:.2e} {res_c:.2e}", P, flush=True)
             if it > 1 and res_u < prm.rtol and res_c < prm.rtol:
                 break
         else:

@@ -1,0 +1,37 @@
+"""``mpirun -n 2 venosus dv pipe``: the distributed solve gives the serial answer."""
+
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+pytest.importorskip("mpi4py")
+from mpi4py import MPI  # noqa: E402
+
+pytest.importorskip("dolfinx")
+pytest.importorskip("gmsh")
+
+from venosus.threed import pipe  # noqa: E402
+
+BIN = pathlib.Path(sys.executable).parent
+MPIRUN = BIN / "mpirun" if (BIN / "mpirun").exists() else shutil.which("mpirun")
+
+
+@pytest.mark.skipif(MPIRUN is None or not (BIN / "venosus").exists(), reason="mpirun / venosus script not found")
+@pytest.mark.parametrize("solver", ["direct", "krylov"])
+def test_pipe_womersley_on_two_ranks_matches_serial(tmp_path, solver):
+    args = ["dv", "pipe", "--womersley", "--h", "0.7", "--steps-per-period", "40", "--periods", "0.1",
+            "--solver", solver, "--out", str(tmp_path)]
+    run = subprocess.run([str(MPIRUN), "-n", "2", str(BIN / "venosus"), *args],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    par = json.loads((tmp_path / "summary.json").read_text())
+    ser = pipe.run_womersley(MPI.COMM_SELF, pipe.PipeCase(h=0.7e-3), 40, 0.1, solver="direct")
+    assert par["cells"] == ser["cells"]
+    for key in ("dp_Pa", "h"):
+        assert par[key] == pytest.approx(ser[key], rel=1e-5), key
+    # section sampling assigns points on cell faces to either side: equal to sampling accuracy
+    assert par["err_Q"] == pytest.approx(ser["err_Q"], abs=1e-5)

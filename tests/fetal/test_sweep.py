@@ -380,7 +380,7 @@ def test_cli_arguments_are_checked_before_any_run(tmp_path):
 def client():
     from dask.distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
     c = Client(cluster)
     yield c
     c.close()
@@ -436,6 +436,7 @@ class Stop(Exception):
 
 
 def test_an_interrupted_monte_carlo_sweep_resumes_without_redoing(tmp_path, client):
+    """Stopped after the first result (as by Ctrl-C), the second call runs only the two missing samples."""
     sweep = write(tmp_path, {"name": "tiny mc", "parameters": FAST, "monte_carlo": {
         "samples": 3, "seed": 3, "parameters": {"PA_IVC_mmHg": {"uniform": {"low": 1.5, "high": 4.5}}}}})
     out = tmp_path / "out"
@@ -452,8 +453,8 @@ def test_an_interrupted_monte_carlo_sweep_resumes_without_redoing(tmp_path, clie
     assert len(list(csv.DictReader((out / "results.csv").open()))) == 1
     assert not (out / "summary.json").exists()
 
-    ran = []
-    run = sr.run_sweep(sweep, out, client=client, on_record=lambda r: ran.append(r["index"]))
+    ran = []  # resume through an existing scheduler (the --scheduler path: a Client of its own)
+    run = sr.run_sweep(sweep, out, scheduler=client.scheduler.address, on_record=lambda r: ran.append(r["index"]))
     assert run.reused == 1 and run.ran == 2 and sorted(ran) == sorted({0, 1, 2} - set(seen))
     lines = [json.loads(x) for x in (out / "results.jsonl").read_text().splitlines()]
     assert sorted(r["index"] for r in lines) == [0, 1, 2]
@@ -474,3 +475,61 @@ def test_an_interrupted_monte_carlo_sweep_resumes_without_redoing(tmp_path, clie
     with pytest.raises(InputError, match=r"sample 0 was run with other inputs .*PA_IVC_mmHg.*changed incompatibly"):
         sr.run_sweep(sweep, out, client=client)
     assert len((out / "results.jsonl").read_text().splitlines()) == 3
+
+
+def test_limit_retry_failed_and_bugs_with_a_fake_model_in_process(tmp_path, monkeypatch):
+    """Runner logic on an in-process (threads) cluster with run_case replaced: --limit, failures
+    recorded, --retry-failed, and a non-model exception stops the sweep keeping what finished."""
+    from types import SimpleNamespace
+
+    from dask.distributed import Client, LocalCluster
+
+    from venosus.errors import ConvergenceError, StabilityError
+    from venosus.fetal import run as run_mod
+
+    mode = {"fail": {1}, "bug": set()}
+
+    def fake_run_case(case):
+        if case.PA_IVC_mmHg in mode["bug"]:
+            raise RuntimeError("a bug")
+        if case.PA_IVC_mmHg in mode["fail"]:
+            raise StabilityError(f"CFL > 1 at PA {case.PA_IVC_mmHg}")
+        if case.PA_IVC_mmHg == 4.0:
+            raise ConvergenceError("no periodic state")
+        return SimpleNamespace(outputs={"PIV_DVin": 0.2 * case.PA_IVC_mmHg, "periodic": True,
+                                        "PIV_DVout": float("nan")},
+                               features={"S_cm_s": 50.0 + case.PA_IVC_mmHg})
+
+    monkeypatch.setattr(run_mod, "run_case", fake_run_case)
+    sweep = write(tmp_path, {"name": "fake", "grid": {"PA_IVC_mmHg": [0.5, 1.0, 2.0, 3.0, 4.0]},
+                             "outputs": ["PIV_DVin", "PIV_DVout", "S_cm_s"]})
+    out = tmp_path / "out"
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cl, \
+            Client(cl) as client:
+        run = sr.run_sweep(sweep, out, client=client, limit=2)
+        assert run.ran == 2 and sorted(run.records) == [0, 1]
+        assert run.records[1]["status"] == "failed" and run.records[1]["error"] == "StabilityError: CFL > 1 at PA 1.0"
+        assert run.records[0]["outputs"]["PIV_DVout"] is None  # NaN -> null
+        s = json.loads((out / "summary.json").read_text())
+        assert not s["complete"] and s["finished"] == 2 and s["samples"] == 5
+
+        mode["bug"] = {3.0}
+        with pytest.raises(RuntimeError, match="a bug"):
+            sr.run_sweep(sweep, out, client=client)
+        recs = sr.read_results(out / "results.jsonl")
+        assert 3 not in recs and len(recs) >= 2
+
+        mode["bug"] = set()
+        run = sr.run_sweep(sweep, out, client=client)
+        assert sorted(run.records) == [0, 1, 2, 3, 4] and run.failed == 2  # sample 1 is not retried
+        assert run.records[4]["error"] == "ConvergenceError: no periodic state"
+
+        mode["fail"] = set()
+        run = sr.run_sweep(sweep, out, client=client, retry_failed=True)
+        assert run.ran == 2 and run.records[1]["status"] == "ok" and run.records[4]["status"] == "failed"
+    table = list(csv.DictReader((out / "results.csv").open()))
+    assert [r["status"] for r in table] == ["ok", "ok", "ok", "ok", "failed"]
+    assert table[1]["PIV_DVin"] == "0.2" and table[1]["error"] == ""
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] and s["ok"] == 4 and s["statistics"]["PIV_DVin"]["max"] == pytest.approx(0.6)
+    assert s["statistics"]["PIV_DVout"]["n"] == 0 and s["statistics"]["PIV_DVout"]["mean"] is None

@@ -37,6 +37,7 @@ class CFDConfig:
     geometry: dict = field(default_factory=dict)  # overrides, e.g. {"notch_radius": 0.5}
     fields_every: int = 4        # XDMF output interval (steps) in the last cycle; 0: none
     section_points: int = 60     # sampling grid per section (n x n)
+    max_steps: int | None = None  # benchmarking: stop after this many steps (timing only, no summary)
 
     def __post_init__(self):
         if self.cycles < 1:
@@ -79,6 +80,9 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     n_ramp, n_cycle = _steps(cfg, ecfg.period)
     n_total = n_ramp + cfg.cycles * n_cycle
     last_start = n_total - n_cycle
+    truncated = cfg.max_steps is not None and cfg.max_steps < n_total
+    if truncated:
+        n_total = cfg.max_steps
     t_setup = time.perf_counter() - t_wall0
     if comm.rank == 0:
         out.mkdir(parents=True, exist_ok=True)
@@ -137,9 +141,15 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     if xdmf is not None:
         xdmf.close()
     t_run = time.perf_counter() - t_wall0 - t_setup
+    after_ramp = hist["step_s"][n_ramp:] or hist["step_s"]
     timing = {"setup_s": t_setup, "run_s": t_run, "steps": n_total, "ranks": comm.size,
               "seconds_per_step": t_run / n_total, "seconds_per_cycle": t_run / n_total * n_cycle,
-              "seconds_per_cycle_last": float(np.sum(hist["step_s"][last_start:]))}
+              "seconds_per_step_after_ramp": float(np.mean(after_ramp)),
+              "seconds_per_cycle_after_ramp": float(np.mean(after_ramp)) * n_cycle,
+              "mean_nonlinear_iterations_after_ramp": float(np.mean(hist["iterations"][n_ramp:] or hist["iterations"])),
+              "dofs": ns.W.dofmap.index_map.size_global, "cells": facts["cells"]}
+    if truncated:
+        return {"timing": timing, "truncated": True}
     summary = report.summary(cfg.case, geom, hist, last_start, ecfg.period)
     summary.update({"grid": cfg.grid, "cells": facts["cells"], "quality_min": facts["quality_min"],
                     "dofs": ns.W.dofmap.index_map.size_global, "cycles": cfg.cycles, "t_ramp_s": cfg.t_ramp,

@@ -1,7 +1,8 @@
 """``venosus demo``: the 36-week reference case end to end, in well under a minute.
 
 Runs a fetal venous-return scenario (default: the thesis reference case, Table 8.4 case 2) to periodic
-state, prints its clinical outputs next to the thesis values and writes ``summary.json``,
+state, prints its clinical outputs next to the values of its thesis Table 8.4 row (``thesis_case``;
+model only for a scenario that is not a Table 8.4 case) and writes ``summary.json``,
 ``histories.csv``, the figures and a self-contained ``report.html`` (:mod:`venosus.fetal.report`).
 """
 
@@ -25,28 +26,10 @@ def register(sub) -> None:
 
 
 def _run(case, show: bool):
-    """run_case, with a rich progress bar per calibration pass when ``show``."""
-    from venosus.fetal.run import run_case
+    """run_case, with a live progress line (calibration pass and cycle) on stderr when ``show``."""
+    from venosus.fetal.cli import run_with_progress
 
-    if not show:
-        return run_case(case)
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f} %"),
-               TimeElapsedColumn())
-    with Progress(*columns, transient=True, console=_console(stderr=True)) as bar:
-        label = f"calibration pass {{}}, up to {case.max_cycles} cycles"
-        task = bar.add_task(label.format(1), total=1.0)
-        state = {"pass": 1, "last": 0.0}
-
-        def progress(f: float) -> None:
-            if f + 1e-9 < state["last"]:  # a new run: the next calibration pass
-                state["pass"] += 1
-                bar.update(task, description=label.format(state["pass"]))
-            state["last"] = f
-            bar.update(task, completed=f)
-
-        return run_case(case, progress=progress)
+    return run_with_progress(case, show, console=_console(stderr=True) if show else None)
 
 
 def _console(stderr: bool = False):
@@ -59,23 +42,32 @@ def _console(stderr: bool = False):
 
 
 def summary_table(fres):
-    """A rich table of the clinical outputs next to the thesis Table 8.4 case 2 values."""
+    """A rich table of the clinical outputs next to the values of the case's thesis Table 8.4 row."""
     from rich.table import Table
 
-    from venosus.fetal.report import REFERENCE_SOURCE, _digits, comparison_rows
+    from venosus.fetal.report import COMPARED_OUTPUTS, LABELS, _digits, comparison_rows, reference_source
 
-    table = Table(title=f"1D model against {REFERENCE_SOURCE}", title_justify="left")
+    rows = comparison_rows(fres)
+    if rows:
+        table = Table(title=f"1D model against {reference_source(fres.case)}", title_justify="left")
+    else:
+        table = Table(title=f"1D model only ({reference_source(fres.case)})", title_justify="left")
     table.add_column("output", justify="left", no_wrap=True, min_width=24)
     for col, just in (("unit", "center"), ("1D model", "right"), ("thesis", "right"),
                       ("model - thesis", "right"), ("relative", "right")):
         table.add_column(col, justify=just)
-    for r in comparison_rows(fres):
+    for r in rows:
         d = _digits(r["unit"], r["key"])
         if r["shared_input"]:
             diff, rel = "[dim]input[/dim]", ""
         else:
             diff, rel = f"{r['difference']:+.{d}f}", f"{100 * r['relative_difference']:+.0f} %"
         table.add_row(r["key"], r["unit"], f"{r['model']:.{d}f}", f"{r['thesis']:.{d}f}", diff, rel)
+    if not rows:
+        for key in COMPARED_OUTPUTS:
+            if key in fres.outputs:
+                unit = LABELS[key][1]
+                table.add_row(key, unit, f"{fres.outputs[key]:.{_digits(unit, key)}f}", "[dim]-[/dim]", "", "")
     o = fres.outputs
     for key, unit in (("Q_DVin_ml_min", "ml/min"), ("portocaval_gradient_mmHg", "mmHg")):
         if key in o:

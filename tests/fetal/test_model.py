@@ -10,7 +10,7 @@ from venosus.errors import InputError
 from venosus.fetal import waveform
 from venosus.fetal.case import FetalCase
 from venosus.fetal.gestation import scale_case
-from venosus.fetal.outputs import last_cycle
+from venosus.fetal.outputs import REFERENCE_CASE2, last_cycle, thesis_reference, thesis_table
 from venosus.fetal.run import run_case
 from venosus.fetal.scenarios import builtin_names, load_scenario, scenario_case
 
@@ -151,3 +151,50 @@ def test_cord_model_delivers_the_same_junction_flow():
     assert np.mean(c["q"]) * 60e6 == pytest.approx(205.2, rel=1e-6)
     assert o["Q_IUV_ml_min"] == pytest.approx(96.7, rel=2e-3)
     assert r.features["S_cm_s"] > r.features["D_cm_s"] > r.features["A_cm_s"]
+
+
+def _spec_table_8_4():
+    path = TABLES / "table_8_4_parametric_study.csv"
+    if not path.exists():
+        pytest.skip("spec tables not present")
+    return list(csv.DictReader(ln for ln in path.read_text().splitlines() if not ln.startswith("#")))
+
+
+def test_packaged_table_8_4_is_the_spec_table():
+    spec = _spec_table_8_4()
+    packaged = thesis_table()
+    assert len(packaged) == len(spec)
+    for r, p in zip(spec, packaged):
+        assert p["case"] == int(r["case"]) and p["model"] == r["model"]
+        for k, v in r.items():
+            if k not in ("case", "model"):
+                assert p[k] == (float(v) if v else None), (r["case"], r["model"], k)
+
+
+def test_thesis_reference_of_case_6_is_the_csv_row():
+    row = [r for r in _spec_table_8_4() if r["case"] == "6" and r["model"] == "FSI"][0]
+    ref = thesis_reference(load_scenario("case6"))
+    assert ref == thesis_reference(FetalCase(thesis_case=6)) == thesis_reference(6)
+    assert set(ref) == {"Qsplit_DV_IUV", "Vmax_DVin_cm_s", "Vmax_DVout_cm_s", "Vmean_DVin_cm_s",
+                        "Vmean_DVout_cm_s", "PIV_DVin", "PIV_DVout", "DPI_DVin", "DPI_DVout", "h_DVin", "h_IUV"}
+    for key, value in ref.items():
+        assert value == float(row[key]), key
+    # Q_DV/Q_UV = 0.26 comes from Haugen's flows (Sec. 8.2.2), reported for case 2 only
+    assert thesis_reference(2)["Q_DV_over_Q_UV"] == 0.26 and REFERENCE_CASE2 == thesis_reference(FetalCase())
+    assert thesis_reference(FetalCase(thesis_case=0)) == {}
+    cfd = thesis_reference(6, model="CFD")
+    assert cfd["Qsplit_DV_IUV"] == 0.32 and "DPI_DVin" not in cfd  # the CFD rows have no DPI
+
+
+def test_thesis_case_of_the_scenarios_and_its_range():
+    expected = {"reference": 2, "case1": 1, "case2": 2, "case3": 3, "case6": 6, "ga36": 2, "ga20": 0, "ga40": 0,
+                "hypoxia_dv_dilatation": 0, "raised_liver_resistance": 0, "raised_end_diastolic_pressure": 0,
+                "reversed_a_wave": 0}
+    for name, n in expected.items():
+        assert load_scenario(name).thesis_case == n, name
+    assert FetalCase().thesis_case == 2
+    assert scenario_case({"parameters": {"thesis_case": 9}}, "s.yaml").thesis_case == 9
+    assert scenario_case({"parameters": {"thesis_case": 0}}, "s.yaml").thesis_case == 0
+    for bad in (12, -1, 2.5, True, "6"):
+        with pytest.raises(InputError, match=r"s.yaml: parameters: thesis_case: expected an integer 0\.\.9"):
+            scenario_case({"parameters": {"thesis_case": bad}}, "s.yaml")

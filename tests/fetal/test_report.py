@@ -1,6 +1,7 @@
 """Outputs of a fetal run (venosus.fetal.report, venosus.fetal.plots) and ``venosus demo``.
 
-The reference case is run once for the module; every test reads what write_outputs wrote.
+The reference case is run once for the module; every test reads what write_outputs wrote. Case 6 is run
+once more to check that a report compares with its own thesis Table 8.4 row (``thesis_case``).
 """
 
 from __future__ import annotations
@@ -20,10 +21,11 @@ import pytest
 
 from venosus.cli import main
 from venosus.fetal.case import FetalCase
-from venosus.fetal.outputs import REFERENCE_CASE2, last_cycle
-from venosus.fetal.plots import FIGURES, MODEL_COLOUR, flow_distribution, path_pressures
-from venosus.fetal.report import ivc_end_drop, write_outputs
-from venosus.fetal.run import run_case
+from venosus.fetal.outputs import REFERENCE_CASE2, last_cycle, thesis_reference
+from venosus.fetal.plots import FIGURES, MODEL_COLOUR, THESIS_COLOUR, flow_distribution, path_pressures
+from venosus.fetal.report import comparison_rows, ivc_end_drop, reference_source, write_outputs
+from venosus.fetal.run import RunProgress, run_case
+from venosus.fetal.scenarios import load_scenario
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 #: the output columns of thesis Table 8.4 (table_8_4_parametric_study.csv) that the 1D model computes
@@ -79,8 +81,9 @@ def test_summary_case_calibration_run_and_reference(summary, fres):
     assert summary["calibration"][-1]["max_diameter_error"] < 5e-3
     assert summary["run"]["solver"]["converged"] is True
     assert summary["run"]["wall_time_s"] > 0 and summary["run"]["venosus_version"]
-    assert summary["reference"]["values"] == REFERENCE_CASE2
-    assert "Table 8.4" in summary["reference"]["source"]
+    assert summary["reference"]["values"] == REFERENCE_CASE2 == thesis_reference(FetalCase())
+    assert summary["reference"]["thesis_case"] == 2 and summary["reference"]["input_differences"] == {}
+    assert "Table 8.4, case 2" in summary["reference"]["source"]
     assert set(summary["files"]) == {"summary.json", "histories.csv", "report.html", *FIGURES}
 
 
@@ -216,3 +219,98 @@ def test_demo_end_to_end_well_under_a_minute(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["periodic"] is True and math.isfinite(summary["Qsplit_DV_IUV"])
     assert (tmp_path / "report.html").stat().st_size > 100_000
+
+
+# -- the thesis row follows the scenario (thesis_case) --------------------------------------------------
+@pytest.fixture(scope="module")
+def case6(tmp_path_factory):
+    seen = []
+    res = run_case(load_scenario("case6"), progress=seen.append)
+    out = tmp_path_factory.mktemp("fetal-report-case6")
+    write_outputs(res, out, scenario="case6")
+    return res, out, seen
+
+
+def _table_cells(text, key):
+    table = text[text.index('id="comparison"'):text.index('id="figures"')]
+    row = re.search(rf"<tr><td class=\"l\"><code>{key}</code></td>(.*?)</tr>", table)
+    return re.findall(r"<td>(.*?)</td>", row.group(1)) if row else None
+
+
+def test_case6_report_compares_with_table_8_4_case_6(case6):
+    res, out, _ = case6
+    assert res.case.thesis_case == 6
+    ref = thesis_reference(res.case)
+    assert ref["Qsplit_DV_IUV"] == 0.31 and ref["Vmax_DVin_cm_s"] == 39.0 and "Q_DV_over_Q_UV" not in ref
+    rows = comparison_rows(res)
+    assert [r["key"] for r in rows] and {r["key"] for r in rows} == set(ref)
+    for r in rows:
+        assert r["thesis"] == ref[r["key"]] and r["model"] == pytest.approx(res.outputs[r["key"]])
+        assert r["thesis"] != REFERENCE_CASE2[r["key"]] or r["key"] in ("h_IUV",), r["key"]
+    # h_DVin of the scenario (0.69) is not that of row 6 (0.64): a difference, not a shared input
+    h = {r["key"]: r for r in rows}
+    assert not h["h_DVin"]["shared_input"] and h["h_IUV"]["shared_input"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["reference"]["thesis_case"] == 6 and summary["reference"]["values"] == ref
+    assert "case 6" in summary["reference"]["source"] and "D_DVout = 1.6 mm" in summary["reference"]["source"]
+    assert summary["changed_from_reference"] == {"D_DVout_mm": 1.6}  # thesis_case labels, is no input
+    text = (out / "report.html").read_text(encoding="utf-8")
+    assert "Table 8.4 case 6" in text and "Table 8.4 case 2)" not in text.split('id="differences"')[0]
+    for key, value in ref.items():
+        cells = _table_cells(text, key)
+        assert cells and any(c in (f"{value:.1f}", f"{value:.2f}", f"{value:.3f}") for c in cells), (key, cells)
+    assert _table_cells(text, "Q_DV_over_Q_UV") is None  # Haugen's 0.26 belongs to case 2 only
+    assert flow_distribution(res)["thesis"]["Q_DV"] == pytest.approx(0.31 * res.case.Q0_ml_min)
+
+
+def test_run_case_reports_pass_and_cycle_not_a_fraction(case6):
+    res, _, seen = case6
+    assert seen and all(isinstance(p, RunProgress) for p in seen)
+    last = seen[-1]
+    assert last.calibration_pass == len(res.calibration)
+    assert last.cycle == res.calibration[-1]["cycles"] < last.max_cycles == res.case.max_cycles
+    assert len(last.passes_done) == len(res.calibration) - 1
+    text = last.describe()
+    assert f"calibration pass {last.calibration_pass}, cycle {last.cycle}" in text
+    assert f"periodic at change < {res.case.tolerance_mmHg:g} mmHg" in text and len(text) <= 66
+    cycles = [p.cycle for p in seen if p.calibration_pass == 1]
+    assert cycles == sorted(cycles) and cycles[0] >= 1
+
+
+def test_thesis_case_0_gives_a_report_without_comparison(fres, tmp_path):
+    from venosus.demo import summary_table
+    from rich.console import Console
+
+    none = dataclasses.replace(fres, case=fres.case.replace(thesis_case=0, name="not a Table 8.4 case"))
+    assert thesis_reference(none.case) == {} and comparison_rows(none) == []
+    assert flow_distribution(none)["thesis"] is None
+    assert "no thesis Table 8.4 row" in reference_source(none.case)
+    paths = write_outputs(none, tmp_path, scenario="x.yaml")
+    summary = json.loads(paths["summary"].read_text())
+    assert summary["reference"]["values"] == {} and summary["reference"]["thesis_case"] == 0
+    text = paths["report"].read_text(encoding="utf-8")
+    assert "no thesis row to compare with" in text and "difference<br>" not in text
+    cells = _table_cells(text, "Qsplit_DV_IUV")
+    assert cells == ["-", f"{fres.outputs['Qsplit_DV_IUV']:.2f}"]  # unit, model; no thesis value
+    from matplotlib.image import imread
+
+    orange = np.array([int(THESIS_COLOUR[i:i + 2], 16) / 255 for i in (1, 3, 5)])
+    for name in ("comparison.png", "flow_distribution.png"):
+        img = imread(tmp_path / name)[..., :3]
+        assert np.count_nonzero(np.all(np.abs(img - orange) < 0.05, axis=-1)) < 50, name  # no thesis bars
+    console = Console(width=120, record=True)
+    console.print(summary_table(none))
+    out = console.export_text()
+    assert "no thesis Table 8.4 row" in out and "Qsplit_DV_IUV" in out
+
+
+def test_fetal_run_cli_passes_the_scenario_to_the_report(fres, tmp_path, monkeypatch):
+    import venosus.fetal.report as report_mod
+    import venosus.fetal.run as run_mod
+
+    monkeypatch.setattr(run_mod, "run_case", lambda case, progress=None, calibrate=True: fres)
+    written_for = []
+    monkeypatch.setattr(report_mod, "write_outputs",
+                        lambda res, out, scenario=None: written_for.append(scenario) or {"report": out})
+    assert main(["fetal", "run", "case6", "--out", str(tmp_path), "--no-progress"]) == 0
+    assert written_for == ["case6"]

@@ -68,6 +68,8 @@ class FetalCase:
     # blood (Sec. 8.2.2)
     density_kg_m3: float = 1060.0
     viscosity_cP: float = 4.0
+    # the row of thesis Table 8.4 (FSI) that reports compare with; 0: none (not a Table 8.4 case)
+    thesis_case: int = 2
     # numerics
     nodes_per_mm: float = 4.0
     max_cycles: int = 40
@@ -83,7 +85,9 @@ class FetalCase:
 
 
 _STRINGS = {"name", "ivc_waveform", "uv_model"}
-_INTS = {"max_cycles"}
+_INTS = {"max_cycles", "thesis_case"}
+#: integer fields -> (lowest, highest) allowed value (None: no upper bound)
+_INT_RANGES = {"max_cycles": (1, None), "thesis_case": (0, 9)}
 _NONNEG = {"PA_IVC_mmHg", "A_wave_extra_mmHg", "Q_HeL_ml_min", "P0_IVC_mmHg", "P0_HeR_mmHg"}
 UV_MODELS = ("compartment", "cord")
 FIELD_NAMES = tuple(f.name for f in fields(FetalCase))
@@ -98,8 +102,12 @@ def check_case(case: FetalCase, where: str) -> FetalCase:
             if not isinstance(v, str):
                 raise InputError(f"{w}: expected a string, got {v!r}")
         elif f.name in _INTS:
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise InputError(f"{w}: expected an integer >= 1, got {v!r}")
+            lo, hi = _INT_RANGES[f.name]
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo or (hi is not None and v > hi):
+                want = f"an integer >= {lo}" if hi is None else f"an integer {lo}..{hi}"
+                extra = (" (a case of thesis Table 8.4, 1-9, or 0 for no thesis row to compare with)"
+                         if f.name == "thesis_case" else "")
+                raise InputError(f"{w}: expected {want}{extra}, got {v!r}")
         elif f.name in _NONNEG:
             check_number(v, w, lo=0.0)
         elif f.name.startswith("h_"):

@@ -33,17 +33,25 @@ def cmd_list(args) -> int:
     return 0
 
 
-def run_with_progress(case, show: bool):
-    """run_case with a rich progress bar over the cycles of each calibration pass (on a terminal)."""
+def run_with_progress(case, show: bool, console=None):
+    """run_case, with a live line on a terminal: calibration pass, cycle, and the periodicity criterion.
+
+    A pass stops when the cycle-to-cycle change falls below the tolerance, usually long before
+    ``max_cycles``, so no percentage is shown (it would stall far from 100 %): a spinner, the elapsed
+    time and which pass and cycle the run is at (:class:`venosus.fetal.run.RunProgress`).
+    """
     from venosus.fetal.run import run_case
 
     if not show:
         return run_case(case)
-    from rich.progress import Progress
+    from rich.console import Console
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-    with Progress(transient=True) as bar:
-        task = bar.add_task(case.name[:40], total=1.0)
-        return run_case(case, progress=lambda f: bar.update(task, completed=f))
+    console = console or Console(stderr=True)
+    columns = (SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn())
+    with Progress(*columns, transient=True, console=console) as bar:
+        task = bar.add_task(f"{case.name[:40]}: starting", total=None)
+        return run_case(case, progress=lambda p: bar.update(task, description=p.describe()))
 
 
 def cmd_run(args) -> int:
@@ -52,7 +60,7 @@ def cmd_run(args) -> int:
 
     case = load_scenario(args.scenario)
     res = run_with_progress(case, not args.no_progress and sys.stderr.isatty())
-    paths = write_outputs(res, args.out)
+    paths = write_outputs(res, args.out, scenario=args.scenario)
     o = res.outputs
     print(f"{case.name}: periodic after {o['cycles']} cycles ({res.wall_time_s:.1f} s); "
           f"Q_DV/Q_IUV = {o['Qsplit_DV_IUV']:.2f}, Vmax DV inlet {o['Vmax_DVin_cm_s']:.1f} cm/s, "

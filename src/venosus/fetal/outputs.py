@@ -11,8 +11,12 @@ cubic-spline interpolation of the sampled histories (Sec. 8.3.4).
 
 from __future__ import annotations
 
+import csv
+from importlib import resources
+
 import numpy as np
 
+from venosus.errors import InputError
 from venosus.fetal.case import FetalCase
 from venosus.fetal.indices import spline_extrema, time_average
 from venosus.lumped.thesis import MMHG
@@ -26,11 +30,56 @@ def ivc_signal(case: FetalCase):
 
 ML_MIN = 60e6  # m^3/s -> ml/min
 
-#: thesis Table 8.4 case 2 (FSI) reference values for the columns we compute
-REFERENCE_CASE2 = {"Qsplit_DV_IUV": 0.56, "Vmax_DVin_cm_s": 65.0, "Vmax_DVout_cm_s": 51.0,
-                   "Vmean_DVin_cm_s": 45.0, "Vmean_DVout_cm_s": 17.0, "PIV_DVin": 0.52,
-                   "PIV_DVout": 0.61, "DPI_DVin": 0.07, "DPI_DVout": 0.07, "h_DVin": 0.69,
-                   "h_IUV": 0.51, "Q_DV_over_Q_UV": 0.26}
+#: the output columns of thesis Table 8.4 that reports compare with (the h are inputs of both models)
+THESIS_COLUMNS = ("Qsplit_DV_IUV", "Vmax_DVin_cm_s", "Vmax_DVout_cm_s", "Vmean_DVin_cm_s",
+                  "Vmean_DVout_cm_s", "PIV_DVin", "PIV_DVout", "DPI_DVin", "DPI_DVout", "h_DVin", "h_IUV")
+#: the input columns of thesis Table 8.4 that the 1D model has (FetalCase field names)
+THESIS_INPUTS = ("PA_IVC_mmHg", "D_LPV_mm", "D_DVin_mm", "D_DVout_mm", "D_IUV_mm",
+                 "h_DVin", "h_DVout", "h_IUV", "h_LPV")
+#: Q_DV / Q_UV of the reference case from Haugen's measured flows (Sec. 8.2.2; not in Table 8.4)
+Q_DV_OVER_Q_UV_CASE2 = 0.26
+
+
+def thesis_table(model: str | None = None) -> list[dict]:
+    """The rows of thesis Table 8.4 (``venosus/data/table_8_4.csv``): ``case`` and ``model`` ("FSI" or
+    "CFD") and the numeric columns (floats; None where the table has no value)."""
+    text = resources.files("venosus").joinpath("data/table_8_4.csv").read_text()
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
+    rows = []
+    for r in csv.DictReader(lines):
+        row = {"case": int(r["case"]), "model": r["model"]}
+        row.update({k: (float(v) if v.strip() else None) for k, v in r.items() if k not in ("case", "model")})
+        if model is None or row["model"] == model:
+            rows.append(row)
+    return rows
+
+
+def thesis_row(case: FetalCase | int, model: str = "FSI") -> dict | None:
+    """The whole Table 8.4 row of the case's ``thesis_case`` (or of a case number); None for 0."""
+    n = case if isinstance(case, int) else case.thesis_case
+    if n == 0:
+        return None
+    for row in thesis_table(model):
+        if row["case"] == n:
+            return row
+    raise InputError(f"thesis_case: {n}: thesis Table 8.4 has no {model} row for case {n}")
+
+
+def thesis_reference(case: FetalCase | int, model: str = "FSI") -> dict:
+    """The thesis values a report compares with: the :data:`THESIS_COLUMNS` of the case's Table 8.4 row
+    (``case.thesis_case``), plus ``Q_DV_over_Q_UV`` for case 2 only (Haugen's measured flows, Sec.
+    8.2.2). Empty for ``thesis_case`` 0 (not a Table 8.4 case)."""
+    row = thesis_row(case, model)
+    if row is None:
+        return {}
+    out = {k: row[k] for k in THESIS_COLUMNS if row.get(k) is not None}
+    if row["case"] == 2:
+        out["Q_DV_over_Q_UV"] = Q_DV_OVER_Q_UV_CASE2
+    return out
+
+
+#: thesis Table 8.4 case 2 (FSI) reference values (kept for compatibility: thesis_reference(FetalCase()))
+REFERENCE_CASE2 = thesis_reference(FetalCase())
 
 
 def last_cycle(t, series: dict, period: float):

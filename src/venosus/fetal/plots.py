@@ -9,8 +9,11 @@ safe in threads and in headless runs.
 - :func:`pressure_path_figure` -- cycle-mean pressure and its min/max band along UV/IUV -> DV -> IVC
   and IUV -> LPV -> HeR, from the probes of the network;
 - :func:`flow_figure` -- the flow distribution Q_UV, Q_HeL, Q_IUV, Q_DV, Q_LPV (ml/min), model next to
-  the thesis split (Table 8.4 case 2);
-- :func:`comparison_figure` -- key indices, model against thesis Table 8.4 case 2.
+  the thesis split of the case's Table 8.4 row (``case.thesis_case``);
+- :func:`comparison_figure` -- key indices, model against that thesis row.
+
+A case with ``thesis_case`` 0 (not a Table 8.4 case) has no thesis values: the figures show the model
+only and say so.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from venosus.fetal.outputs import REFERENCE_CASE2, ivc_signal, last_cycle, site_history
+from venosus.fetal.outputs import ivc_signal, last_cycle, site_history, thesis_reference
 from venosus.units import MMHG
 
 MODEL_COLOUR = "#1f5fa8"
@@ -84,10 +87,10 @@ def dv_velocity_figure(fres, path) -> Path:
     fig, (ax, bx) = _figure(8.0, 6.2, 2, 1, sharex=True, gridspec_kw={"height_ratios": [1.6, 1.0]})
     ax.plot(tt, vmax, color=MODEL_COLOUR, lw=2.0, label=f"Vmax = Vmean/h (h = {hist['h']:g})")
     ax.plot(tt, vmean, color=MODEL_COLOUR, lw=1.0, ls="--", alpha=0.8, label="Vmean = Q/A (1D)")
-    ref = REFERENCE_CASE2.get("Vmax_DVin_cm_s")
+    ref = thesis_reference(case).get("Vmax_DVin_cm_s")
     if ref is not None:
         ax.axhline(ref, color=THESIS_COLOUR, lw=1.2, ls=":",
-                   label=f"thesis mean Vmax {ref:g} cm/s (Table 8.4 case 2)")
+                   label=f"thesis mean Vmax {ref:g} cm/s (Table 8.4 case {case.thesis_case})")
     colours = {"S": "#c0392b", "D": "#27ae60", "A": "#8e44ad"}
     for key in ("S", "D", "A"):
         v = feat.get(f"{key}_cm_s")
@@ -225,14 +228,17 @@ def pressure_path_figure(fres, path) -> Path:
 def flow_distribution(fres) -> dict:
     """Model and thesis-split flows (ml/min): Q_UV, Q_HeL, Q_IUV, Q_DV, Q_LPV.
 
-    The thesis column applies the Table 8.4 case 2 split Q_DV / Q_IUV to this case's flow reaching the
-    junction, Q_UV - Q_HeL (Eq. 8.21): Q_UV and Q_HeL are inputs of both models.
+    The thesis column applies the split Q_DV / Q_IUV of the case's Table 8.4 row (``thesis_case``) to this
+    case's flow reaching the junction, Q_UV - Q_HeL (Eq. 8.21): Q_UV and Q_HeL are inputs of both models.
+    ``thesis`` is None when the case has no thesis row (``thesis_case`` 0).
     """
     case, o = fres.case, fres.outputs
     q0 = case.Q0_ml_min
-    split = REFERENCE_CASE2["Qsplit_DV_IUV"]
+    split = thesis_reference(case).get("Qsplit_DV_IUV")
     model = {"Q_UV": case.Q_UV_ml_min, "Q_HeL": case.Q_HeL_ml_min, "Q_IUV": o["Q_IUV_ml_min"],
              "Q_DV": o["Q_DVin_ml_min"], "Q_LPV": o["Q_LPV_ml_min"]}
+    if split is None:
+        return {"model": model, "thesis": None}
     thesis = {"Q_UV": case.Q_UV_ml_min, "Q_HeL": case.Q_HeL_ml_min, "Q_IUV": q0,
               "Q_DV": split * q0, "Q_LPV": (1.0 - split) * q0}
     return {"model": model, "thesis": thesis}
@@ -245,23 +251,31 @@ FLOW_LABELS = {"Q_UV": "Q_UV  umbilical vein (placenta)", "Q_HeL": "Q_HeL  left 
 
 def flow_figure(fres, path) -> Path:
     d = flow_distribution(fres)
+    n = fres.case.thesis_case
     keys = list(FLOW_LABELS)
     y = np.arange(len(keys))[::-1]
-    h = 0.38
     fig, ax = _figure(8.0, 4.4)
-    bm = ax.barh(y + h / 2, [d["model"][k] for k in keys], h, color=MODEL_COLOUR, label="1D model")
-    bt = ax.barh(y - h / 2, [d["thesis"][k] for k in keys], h, color=THESIS_COLOUR,
-                 label="thesis (3D FSI, Table 8.4 case 2 split)")
-    for bars in (bm, bt):
+    if d["thesis"] is None:
+        h = 0.6
+        all_bars = [ax.barh(y, [d["model"][k] for k in keys], h, color=MODEL_COLOUR, label="1D model")]
+    else:
+        h = 0.38
+        bm = ax.barh(y + h / 2, [d["model"][k] for k in keys], h, color=MODEL_COLOUR, label="1D model")
+        bt = ax.barh(y - h / 2, [d["thesis"][k] for k in keys], h, color=THESIS_COLOUR,
+                     label=f"thesis (3D FSI, Table 8.4 case {n} split)")
+        all_bars = [bm, bt]
+    xmax = max(d["model"]["Q_UV"], (d["thesis"] or d["model"])["Q_UV"]) * 1.15
+    for bars in all_bars:
         for b in bars:
-            ax.text(b.get_width() + 2, b.get_y() + b.get_height() / 2, f"{b.get_width():.1f}",
+            ax.text(b.get_width() + 0.01 * xmax, b.get_y() + b.get_height() / 2, f"{b.get_width():.1f}",
                     va="center", fontsize=8)
     ax.set_yticks(y, [FLOW_LABELS[k] for k in keys], fontsize=9)
     ax.set_xlabel("time-averaged flow (ml/min)")
-    ax.set_xlim(0, max(d["model"]["Q_UV"], d["thesis"]["Q_UV"]) * 1.15)
+    ax.set_xlim(0, xmax)
     o = fres.outputs
-    ax.set_title(f"Flow distribution: Q_DV / Q_IUV = {o['Qsplit_DV_IUV']:.2f} (model), "
-                 f"{REFERENCE_CASE2['Qsplit_DV_IUV']:.2f} (thesis)\n"
+    thesis = (f"{d['thesis']['Q_DV'] / d['thesis']['Q_IUV']:.2f} (thesis, Table 8.4 case {n})"
+              if d["thesis"] is not None else "no thesis row")
+    ax.set_title(f"Flow distribution: Q_DV / Q_IUV = {o['Qsplit_DV_IUV']:.2f} (model), {thesis}\n"
                  "Q_UV and Q_HeL are inputs (Sec. 8.2.2); Q_IUV = Q_UV \u2212 Q_HeL (Eq. 8.21)", fontsize=10)
     ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
     _style(ax)
@@ -271,29 +285,40 @@ def flow_figure(fres, path) -> Path:
 
 # -- (d) model vs thesis --------------------------------------------------------------------------------
 def comparison_figure(fres, path) -> Path:
+    """Key indices, the 1D model next to the case's thesis Table 8.4 row (model only without a row)."""
     o = fres.outputs
+    ref = thesis_reference(fres.case)
+    n = fres.case.thesis_case
     fig, (ax, bx) = _figure(9.0, 4.4, 1, 2, gridspec_kw={"width_ratios": [1.0, 1.4]})
     for a, items, unit in ((ax, COMPARE_VELOCITIES, "time-averaged velocity (cm/s)"),
                            (bx, COMPARE_INDICES, "index (dimensionless)")):
-        items = [(k, lab) for k, lab in items if k in o and k in REFERENCE_CASE2]
+        items = [(k, lab) for k, lab in items if k in o and (k in ref or not ref)]
         x = np.arange(len(items))
-        w = 0.38
-        bm = a.bar(x - w / 2, [o[k] for k, _ in items], w, color=MODEL_COLOUR, label="1D model")
-        bt = a.bar(x + w / 2, [REFERENCE_CASE2[k] for k, _ in items], w, color=THESIS_COLOUR,
-                   label="thesis FSI (Table 8.4 case 2)")
-        for bars in (bm, bt):
+        model = [o[k] for k, _ in items]
+        if ref:
+            w = 0.38
+            thesis = [ref[k] for k, _ in items]
+            all_bars = [a.bar(x - w / 2, model, w, color=MODEL_COLOUR, label="1D model"),
+                        a.bar(x + w / 2, thesis, w, color=THESIS_COLOUR,
+                              label=f"thesis FSI (Table 8.4 case {n})")]
+        else:
+            thesis = []
+            all_bars = [a.bar(x, model, 0.6, color=MODEL_COLOUR, label="1D model")]
+        for bars in all_bars:
             for b in bars:
                 v = b.get_height()
                 a.text(b.get_x() + b.get_width() / 2, v, f"{v:.2f}" if abs(v) < 10 else f"{v:.0f}",
                        ha="center", va="bottom", fontsize=7)
         a.set_xticks(x, [lab for _, lab in items], rotation=30, ha="right", fontsize=8)
         a.set_ylabel(unit)
-        top = max(max(o[k] for k, _ in items), max(REFERENCE_CASE2[k] for k, _ in items))
-        a.set_ylim(min(0.0, min(o[k] for k, _ in items) * 1.2), top * 1.3)
+        top = max(model + thesis)
+        a.set_ylim(min(0.0, min(model) * 1.2), top * 1.3)
         _style(a)
         a.grid(False, axis="x")
     bx.legend(loc="upper center", fontsize=8, framealpha=0.9, ncols=2)
-    fig.suptitle(f"Key indices: 1D model against the thesis 3D FSI model\n{fres.case.name}", fontsize=10)
+    title = ("Key indices: 1D model against the thesis 3D FSI model" if ref else
+             "Key indices of the 1D model (no thesis Table 8.4 row for this scenario)")
+    fig.suptitle(f"{title}\n{fres.case.name}", fontsize=10)
     return _save(fig, path)
 
 

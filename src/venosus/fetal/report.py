@@ -20,17 +20,19 @@ import numpy as np
 
 from venosus import __version__
 from venosus.fetal.case import FetalCase
-from venosus.fetal.outputs import ML_MIN, REFERENCE_CASE2, ivc_signal, last_cycle, site_history
+from venosus.fetal.outputs import (ML_MIN, THESIS_INPUTS, ivc_signal, last_cycle, site_history, thesis_reference,
+                                    thesis_row)
 from venosus.fetal.plots import FIGURES
 from venosus.io.results import write_json
 from venosus.units import MMHG
 
-REFERENCE_SOURCE = "thesis Table 8.4, case 2 (3D FSI, PA_IVC = 3 mmHg)"
 SITES = ("DVin", "DVout", "IUV", "LPV")
 SITE_NAMES = {"DVin": "DV inlet (isthmus, 2 mm sample volume)", "DVout": "DV outlet",
               "IUV": "intra-abdominal umbilical vein (midpoint)", "LPV": "left portal vein (midpoint)"}
 #: thesis inputs that both models share (listed in the table, not compared as results)
 SHARED_INPUTS = {"h_DVin", "h_IUV"}
+#: FetalCase fields that label a scenario rather than change the model (not "changed" parameters)
+LABEL_FIELDS = {"name", "thesis_case"}
 
 #: output key -> (description, unit)
 LABELS = {
@@ -65,28 +67,64 @@ def case_dict(case: FetalCase) -> dict:
 
 
 def changed_parameters(case: FetalCase) -> dict[str, tuple]:
-    """Fields that differ from the 36-week reference case: name -> (value, reference value)."""
+    """Model inputs that differ from the 36-week reference case: name -> (value, reference value).
+
+    The labels ``name`` and ``thesis_case`` (which thesis row a report compares with) are not inputs.
+    """
     ref = FetalCase()
     return {f.name: (getattr(case, f.name), getattr(ref, f.name)) for f in dataclasses.fields(FetalCase)
-            if f.name != "name" and getattr(case, f.name) != getattr(ref, f.name)}
+            if f.name not in LABEL_FIELDS and getattr(case, f.name) != getattr(ref, f.name)}
+
+
+def reference_source(case: FetalCase) -> str:
+    """Which thesis result a report compares the case with (``case.thesis_case``), in words."""
+    row = thesis_row(case)
+    if row is None:
+        return "no thesis Table 8.4 row: thesis_case 0, not a Table 8.4 case"
+    base = thesis_row(2)
+    labels = {"alpha0_DV_deg": ("alpha0_DV", "\u00b0"), "alpha0_IUV_deg": ("alpha0_IUV", "\u00b0"),
+              "D_LPV_mm": ("D_LPV", " mm"), "D_DVin_mm": ("D_DVin", " mm"), "D_DVout_mm": ("D_DVout", " mm"),
+              "D_IUV_mm": ("D_IUV", " mm")}
+    extra = "".join(f", {name} = {row[k]:g}{unit}" for k, (name, unit) in labels.items() if row[k] != base[k])
+    return f"thesis Table 8.4, case {row['case']} (3D FSI, PA_IVC = {row['PA_IVC_mmHg']:g} mmHg{extra})"
+
+
+def thesis_input_differences(case: FetalCase) -> dict[str, tuple]:
+    """Inputs of the case's Table 8.4 row that the case does not share: name -> (case value, thesis value).
+
+    Empty when the scenario has the inputs of its thesis row (or has no row, ``thesis_case`` 0).
+    """
+    row = thesis_row(case)
+    if row is None:
+        return {}
+    return {k: (getattr(case, k), row[k]) for k in THESIS_INPUTS
+            if row.get(k) is not None and not np.isclose(getattr(case, k), row[k], rtol=1e-9, atol=1e-12)}
 
 
 def comparison_rows(fres) -> list[dict]:
-    """The outputs that thesis Table 8.4 case 2 reports: model, thesis, difference, relative difference."""
+    """The outputs that the case's thesis Table 8.4 row reports (``case.thesis_case``): model, thesis,
+    difference, relative difference. Empty for ``thesis_case`` 0 (no thesis row)."""
+    reference = thesis_reference(fres.case)
     rows = []
-    order = [k for k in LABELS if k in REFERENCE_CASE2] + [k for k in REFERENCE_CASE2 if k not in LABELS]
+    order = [k for k in LABELS if k in reference] + [k for k in reference if k not in LABELS]
     for key in order:
-        ref = REFERENCE_CASE2[key]
+        ref = reference[key]
         model = fres.outputs.get(key)
         if model is None:
             continue
         desc, unit = LABELS.get(key, (key, ""))
         diff = float(model) - float(ref)
+        # an input of both models is "shared" only where this case uses the thesis row's value
+        shared = key in SHARED_INPUTS and bool(np.isclose(model, ref, rtol=1e-9, atol=1e-12))
         rows.append({"key": key, "description": desc, "unit": unit, "model": float(model),
                      "thesis": float(ref), "difference": diff,
                      "relative_difference": diff / ref if ref else float("nan"),
-                     "shared_input": key in SHARED_INPUTS})
+                     "shared_input": shared})
     return rows
+
+
+#: the outputs the comparison table lists (model only when a scenario has no thesis row)
+COMPARED_OUTPUTS = tuple(k for k in LABELS if k in thesis_reference(2))
 
 
 def ivc_end_drop(fres) -> dict:
@@ -122,7 +160,9 @@ def summary_dict(fres, files: list[str] | None = None) -> dict:
                   "solver": {k: rs[k] for k in ("t_end", "steps", "dt_min", "dt_max", "nodes", "cycles",
                                                 "converged", "mass_error_relative", "cycle_change_Pa",
                                                 "wall_time_s") if k in rs}}
-    out["reference"] = {"source": REFERENCE_SOURCE, "values": dict(REFERENCE_CASE2)}
+    out["reference"] = {"source": reference_source(fres.case), "thesis_case": fres.case.thesis_case,
+                        "values": thesis_reference(fres.case),
+                        "input_differences": {k: list(v) for k, v in thesis_input_differences(fres.case).items()}}
     out["ivc_end"] = ivc_end_drop(fres)
     if files is not None:
         out["files"] = files
@@ -224,33 +264,63 @@ pre{padding:8px 12px;border-radius:4px;overflow-x:auto}
 @media print{body{max-width:none}figure{page-break-inside:avoid}}
 """
 
-CAPTIONS = {
-    "dv_velocity.png": ("DV-inlet velocity and IVC pressure",
-                        "Top: maximum velocity Vmax = Vmean / h at the DV inlet (the quantity a Doppler "
-                        "trace shows; h is the case's velocity-profile coefficient) and the cross-section "
-                        "mean velocity Vmean = Q/A that the 1D model computes, over the last two cycles, "
-                        "with the S (systolic peak), D (diastolic peak) and A (atrial nadir) features of "
-                        "Fig. 2.3a; the dotted line is the thesis time-averaged Vmax. Bottom: the IVC "
-                        "pressure P0W(t) (Eq. 8.22) that drives the pulsation, and the DV-inlet pressure."),
-    "pressure_path.png": ("Pressure along the venous-return paths",
-                          "Cycle-mean pressure (line, probes marked) and its minimum-maximum band over the "
-                          "last cycle along the umbilical vein / IUV \u2192 DV \u2192 IVC path and the IUV "
-                          "\u2192 LPV \u2192 right-liver (HeR) path. The squares are the downstream "
-                          "pressures of the lumped ends (IVC: P0W(t) with its range; HeR: P0); the dotted "
-                          "segment is the drop across the end's 3-element Windkessel."),
-    "flow_distribution.png": ("Flow distribution",
-                              "Time-averaged flows (ml/min). Q_UV and Q_HeL are inputs of both models "
-                              "(Sec. 8.2.2); the thesis bars apply the Table 8.4 case 2 split Q_DV/Q_IUV "
-                              "to the flow reaching the junction, Q_UV \u2212 Q_HeL (Eq. 8.21)."),
-    "comparison.png": ("Model against thesis Table 8.4 case 2",
-                       "Key indices of the 1D model next to the 3D FSI results of the thesis "
-                       "(Table 8.4, case 2): velocities (left) and dimensionless indices (right)."),
-}
+def captions(case: FetalCase) -> dict[str, tuple[str, str]]:
+    """Figure file name -> (title, caption), naming the case's thesis row (``case.thesis_case``)."""
+    n = case.thesis_case
+    vmax_line = "; the dotted line is the thesis time-averaged Vmax (Table 8.4 case {n})" if n else ""
+    if n:
+        flows = ("Time-averaged flows (ml/min). Q_UV and Q_HeL are inputs of both models (Sec. 8.2.2); "
+                 f"the thesis bars apply the Table 8.4 case {n} split Q_DV/Q_IUV to the flow reaching the "
+                 "junction, Q_UV \u2212 Q_HeL (Eq. 8.21).")
+        comparison = (f"Model against thesis Table 8.4 case {n}",
+                      "Key indices of the 1D model next to the 3D FSI results of the thesis "
+                      f"(Table 8.4, case {n}): velocities (left) and dimensionless indices (right).")
+    else:
+        flows = ("Time-averaged flows (ml/min) of the 1D model. Q_UV and Q_HeL are inputs (Sec. 8.2.2). "
+                 "This scenario is not a case of thesis Table 8.4, so there is no thesis split to show.")
+        comparison = ("Key indices of the 1D model",
+                      "Key indices of the 1D model: velocities (left) and dimensionless indices (right). "
+                      "This scenario is not a case of thesis Table 8.4: there is no thesis row to compare with.")
+    return {
+        "dv_velocity.png": ("DV-inlet velocity and IVC pressure",
+                            "Top: maximum velocity Vmax = Vmean / h at the DV inlet (the quantity a Doppler "
+                            "trace shows; h is the case's velocity-profile coefficient) and the cross-section "
+                            "mean velocity Vmean = Q/A that the 1D model computes, over the last two cycles, "
+                            "with the S (systolic peak), D (diastolic peak) and A (atrial nadir) features of "
+                            f"Fig. 2.3a{vmax_line.format(n=n)}. Bottom: the IVC pressure P0W(t) (Eq. 8.22) "
+                            "that drives the pulsation, and the DV-inlet pressure."),
+        "pressure_path.png": ("Pressure along the venous-return paths",
+                              "Cycle-mean pressure (line, probes marked) and its minimum-maximum band over the "
+                              "last cycle along the umbilical vein / IUV \u2192 DV \u2192 IVC path and the IUV "
+                              "\u2192 LPV \u2192 right-liver (HeR) path. The squares are the downstream "
+                              "pressures of the lumped ends (IVC: P0W(t) with its range; HeR: P0); the dotted "
+                              "segment is the drop across the end's 3-element Windkessel."),
+        "flow_distribution.png": ("Flow distribution", flows),
+        "comparison.png": comparison,
+    }
 
 
-def _comparison_table(rows) -> str:
+#: the captions of the reference case (Table 8.4 case 2)
+CAPTIONS = captions(FetalCase())
+
+
+def _comparison_table(rows, case: FetalCase, outputs: dict) -> str:
+    n = case.thesis_case
+    if not n:
+        out = ['<table id="comparison-table"><tr><th class="l">index</th><th class="l">description</th>'
+               '<th>unit</th><th>1D model</th><th>thesis FSI</th></tr>']
+        for key in COMPARED_OUTPUTS:
+            if key not in outputs:
+                continue
+            desc, unit = LABELS[key]
+            d = _digits(unit, key)
+            out.append(f'<tr><td class="l"><code>{html.escape(key)}</code></td>'
+                       f'<td class="l">{html.escape(desc)}</td><td>{html.escape(unit)}</td>'
+                       f'<td>{_fmt(outputs[key], d)}</td><td class="muted">no thesis row</td></tr>')
+        out.append("</table>")
+        return "\n".join(out)
     out = ['<table id="comparison-table"><tr><th class="l">index</th><th class="l">description</th><th>unit</th>'
-           '<th>1D model</th><th>thesis FSI<br>(Table 8.4 case 2)</th><th>difference<br>(model &minus; '
+           f'<th>1D model</th><th>thesis FSI<br>(Table 8.4 case {n})</th><th>difference<br>(model &minus; '
            'thesis)</th><th>relative<br>difference</th></tr>']
     for r in rows:
         d = _digits(r["unit"], r["key"])
@@ -322,6 +392,10 @@ def _differences_text(fres) -> str:
     o = fres.outputs
     grad = drop["portocaval_gradient_mmHg"]
     share = drop["series_impedance_part_mmHg"] / grad if grad else float("nan")
+    ref_split = thesis_reference(fres.case).get("Qsplit_DV_IUV")
+    split_text = f"model {o.get('Qsplit_DV_IUV', float('nan')):.2f}" + (
+        f" against {ref_split:.2f}, Table 8.4 case {fres.case.thesis_case}" if ref_split is not None
+        else "; this scenario has no thesis row to compare with")
     items = [
         "<b>Cross-section mean velocity only.</b> The 1D model computes Vmean = Q/A. The maximum velocity a "
         "Doppler trace (and the thesis) reports is obtained as Vmax = Vmean / h with an <i>assumed</i> "
@@ -331,8 +405,7 @@ def _differences_text(fres) -> str:
         "inlet, its vena contracta, the secondary (swirling) flow in the curved bifurcation and the "
         "separation at the IUV/DV/LPV junction. The 1D junction conserves mass and total pressure only; "
         "losses and the flow split that these 3D effects cause are absent, which shifts the DV shunt "
-        f"fraction (model {o.get('Qsplit_DV_IUV', float('nan')):.2f} against "
-        f"{REFERENCE_CASE2['Qsplit_DV_IUV']:.2f}).",
+        f"fraction ({split_text}).",
         "<b>Windkessel series impedance.</b> Each outlet is a 3-element Windkessel whose series resistance "
         "is the characteristic impedance &rho;c/A of the vessel end (Eq. 8.16). In 1D this resistance also "
         "acts on the <i>mean</i> flow and dissipates a steady pressure drop: in this run the mean drop from "
@@ -355,19 +428,36 @@ def _differences_text(fres) -> str:
     return "<ul>" + "".join(f"<li>{i}</li>" for i in items) + "</ul>"
 
 
+def _comparison_note(case: FetalCase) -> str:
+    """What the thesis column of the comparison table is, and how the scenario's inputs relate to it."""
+    esc = html.escape
+    changed = changed_parameters(case)
+    n = case.thesis_case
+    said = ("This scenario changes " + ", ".join(
+        f"<code>{esc(k)}</code> = {_pfmt(v)} (reference {_pfmt(r)})" for k, (v, r) in changed.items())
+        + " from the reference case. ") if changed else ""
+    if not n:
+        return (f"<p class='note'>{said}This scenario is not a case of thesis Table 8.4 "
+                "(<code>thesis_case</code> = 0), so there is no thesis row to compare with: the table lists "
+                "the 1D model only.</p>")
+    diffs = thesis_input_differences(case)
+    if diffs:
+        return (f"<p class='note'>{said}The thesis column is Table 8.4 case {n} (3D FSI), whose inputs differ "
+                "from this scenario's in " + ", ".join(
+                    f"<code>{esc(k)}</code> (scenario {_pfmt(v)}, thesis {_pfmt(r)})" for k, (v, r) in diffs.items())
+                + ", so the differences below also contain the effect of these inputs.</p>")
+    if not changed:
+        return ("<p>This is the thesis reference case, so the thesis column is the 3D FSI result for the "
+                f"same inputs (Table 8.4 case {n}).</p>")
+    return (f"<p>{said}The thesis column is Table 8.4 case {n}, the 3D FSI result for the same Table 8.4 "
+            "inputs (IVC pulsation, diameters, velocity-profile coefficients).</p>")
+
+
 def render_html(fres, figures: dict[str, Path], files: list[str], scenario: str | None = None) -> str:
     case, o = fres.case, fres.outputs
     esc = html.escape
     rows = comparison_rows(fres)
-    changed = changed_parameters(case)
-    if changed:
-        note = ("<p class='note'>This scenario changes " + ", ".join(
-            f"<code>{esc(k)}</code> = {_pfmt(v)} (reference {_pfmt(r)})" for k, (v, r) in changed.items())
-            + " from the reference case. The thesis column is still Table 8.4 case 2, so the differences "
-            "below also contain the effect of the scenario.</p>")
-    else:
-        note = ("<p>This is the thesis reference case, so the thesis column is the 3D FSI result for the "
-                "same inputs.</p>")
+    note = _comparison_note(case)
     kpis = [("Q_DV / Q_IUV", o.get("Qsplit_DV_IUV"), "", 2), ("Vmax DV inlet", o.get("Vmax_DVin_cm_s"), "cm/s", 1),
             ("PIV DV inlet", o.get("PIV_DVin"), "", 2),
             ("Portocaval gradient", o.get("portocaval_gradient_mmHg"), "mmHg", 2),
@@ -375,8 +465,9 @@ def render_html(fres, figures: dict[str, Path], files: list[str], scenario: str 
     kpi_html = "".join(f"<div><span>{esc(n)}</span><b>{_fmt(v, d)} <small>{u}</small></b></div>"
                        for n, v, u, d in kpis)
     figs = []
+    caps = captions(case)
     for i, (name, path) in enumerate(figures.items(), start=1):
-        title, cap = CAPTIONS.get(name, (name, ""))
+        title, cap = caps.get(name, (name, ""))
         figs.append(f'<figure id="fig-{Path(name).stem}">{_img(path, title)}<figcaption><b>Figure {i}. '
                     f'{esc(title)}.</b> {esc(cap)}</figcaption></figure>')
     scen = scenario or "reference"
@@ -404,11 +495,13 @@ thesis. Generated by venosus {__version__}.</p>
 <div class="kpi">{kpi_html}</div>
 
 <h2 id="comparison">Clinical outputs and thesis reference</h2>
+<p>Thesis reference: {esc(reference_source(case))}.</p>
 {note}
-{_comparison_table(rows)}
+{_comparison_table(rows, case, o)}
 <p class="muted">Velocities and indices are time averages over the last cardiac cycle (Sec. 8.3.4);
 DV-inlet values are means over three sections of the 2 mm sample volume. The h rows are inputs
-of both models (the 1D model takes h from the 3D result); they are listed for completeness.</p>
+of both models (the 1D model takes h from a 3D result); where this scenario's h is that of its thesis
+row they are marked "input", otherwise the difference is shown.</p>
 {other}
 
 <h2 id="figures">Figures</h2>

@@ -4,6 +4,10 @@ The Table 8.4 diameters are loaded, time-averaged diameters, but a wall law need
 reference area. :func:`run_case` therefore builds the network from estimated mean pressures, runs it
 to periodic state, takes each vessel's cycle-mean pressure at its midpoint and rebuilds, until the
 cycle-mean diameters match the targets (``calibration_tol``, relative); every iteration is reported.
+
+Progress: a pass stops as soon as the cycle-to-cycle pressure change falls below ``tolerance_mmHg``
+(usually well before ``max_cycles``), and the number of passes is not known in advance, so
+:func:`run_case` reports *which* pass and cycle it is at (:class:`RunProgress`), not a fraction done.
 """
 
 from __future__ import annotations
@@ -35,6 +39,36 @@ class FetalResult:
     wall_time_s: float = 0.0
 
 
+@dataclass(frozen=True)
+class RunProgress:
+    """Where :func:`run_case` is: calibration pass (1-based), cycles simulated in it, and the passes done."""
+
+    calibration_pass: int
+    cycle: int
+    max_cycles: int
+    tolerance_mmHg: float
+    passes_done: tuple = ()  # the calibration entries of the finished passes
+
+    def describe(self) -> str:
+        # short enough for an 80-column terminal next to a spinner and the elapsed time
+        return (f"calibration pass {self.calibration_pass}, cycle {self.cycle} (periodic at change < "
+                f"{self.tolerance_mmHg:g} mmHg)")
+
+
+def _pass_progress(progress, case: FetalCase, history: list):
+    """The Simulation.run callback (fraction of max_cycles) of one pass, as RunProgress reports."""
+    if progress is None:
+        return None
+    done = tuple(history)
+    n = len(history) + 1
+
+    def report(fraction: float) -> None:
+        progress(RunProgress(n, int(round(fraction * case.max_cycles)), case.max_cycles, case.tolerance_mmHg,
+                             done))
+
+    return report
+
+
 def _mean_pressures(result: RunResult, case: FetalCase, names) -> dict[str, float]:
     out = {}
     for n in names:
@@ -54,7 +88,10 @@ def _diameter_errors(result: RunResult, case: FetalCase) -> dict[str, float]:
 
 
 def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalResult:
-    """Calibrate, run to periodic state and compute the clinical outputs."""
+    """Calibrate, run to periodic state and compute the clinical outputs.
+
+    ``progress``, if given, is called with a :class:`RunProgress` after every simulated cycle.
+    """
     check_case(case, case.name)
     t0 = time.perf_counter()
     names = [s.name for s in vessel_specs(case)]
@@ -63,7 +100,7 @@ def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalRes
     for it in range(CALIBRATION_MAXIT if calibrate else 1):
         net, opts = build_network(case, p_mean)
         sim = Simulation(net, opts)
-        res = sim.run(cycles=case.max_cycles, progress=progress)
+        res = sim.run(cycles=case.max_cycles, progress=_pass_progress(progress, case, history))
         errs = _diameter_errors(res, case)
         worst = max(abs(e) for e in errs.values())
         history.append({"iteration": it + 1, "cycles": res.summary["cycles"],

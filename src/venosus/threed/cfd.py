@@ -134,7 +134,7 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
                 p_out.interpolate(ns.p_k)
                 xdmf.write_function(ns.u_n, ns.t)
                 xdmf.write_function(p_out, ns.t)
-        if comm.rank == 0 and (n % 10 == 0 or n == n_total - 1):
+        if comm.rank == 0 and (n % 10 == 0 or n >= n_total - 6):
             log(f"step {n + 1}/{n_total} t = {ns.t:.3f} s: {it} it, {ns.linear_iterations} lin. it, "
                 f"{step_s:.2f} s; Q_IUV {-hist['Q_IUV_ml_min'][-1]:.1f} Q_DV {hist['Q_DV_ml_min'][-1]:.1f} "
                 f"Q_LPV {hist['Q_LPV_ml_min'][-1]:.1f} ml/min; P_IUV {hist['P_IUV_mmHg'][-1]:.2f} mmHg")

@@ -157,6 +157,7 @@ class NavierStokes:
         self._G = None
         self._steps_since_G = 0
         self.face_pressure = {k: 0.0 for k in faces}
+        self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
         self.t = 0.0
         self.last_iterations = 0
         self.linear_iterations = 0  # Krylov iterations of the last step (all solves)
@@ -233,8 +234,13 @@ class NavierStokes:
             self.k_dt.value = dt
         names = list(self.faces)
         krylov = prm.solver == "krylov"
-        self.u_k.x.array[:] = self.u_n.x.array
+        # initial guess: linear extrapolation from the last two levels (u^n alone on the first step)
         P = np.array([self.face_pressure[k] for k in names], dtype=float)
+        if self._u_nm1 is None:
+            self.u_k.x.array[:] = self.u_n.x.array
+        else:
+            self.u_k.x.array[:] = 2 * self.u_n.x.array - self._u_nm1
+            P = 2 * P - self._P_nm1
         self.linear_iterations = 0
         refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
                    or self.last_iterations > 6)
@@ -285,6 +291,8 @@ class NavierStokes:
                 f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
                 f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
                 iterations=prm.max_iter, residual=max(res_u, res_c))
+        self._u_nm1 = self.u_n.x.array.copy()
+        self._P_nm1 = np.array([self.face_pressure[k] for k in names], dtype=float)
         self.face_pressure = dict(zip(names, P.tolist()))
         self._steps_since_G += 1
         self.u_n.x.array[:] = self.u_k.x.array

@@ -82,6 +82,16 @@ def thesis_reference(case: FetalCase | int, model: str = "FSI") -> dict:
 REFERENCE_CASE2 = thesis_reference(FetalCase())
 
 
+SITES = ("DVin", "DVout", "IUV", "LPV")
+#: every key :func:`clinical_outputs` (plus :func:`venosus.fetal.run.run_case`) writes
+OUTPUT_NAMES = tuple(
+    [q.format(s=s) for s in SITES for q in (
+        "Q_{s}_ml_min", "D_{s}_mm", "Vmean_{s}_cm_s", "Vmax_{s}_cm_s", "Vmax_peak_{s}_cm_s",
+        "Vmax_nadir_{s}_cm_s", "PIV_{s}", "DPI_{s}", "h_{s}", "p_{s}_mmHg")]
+    + ["Qsplit_DV_IUV", "Q_DV_over_Q_UV", "Q_UV_ml_min", "p_UV_mmHg", "p_IVC_mmHg",
+       "portocaval_gradient_mmHg", "cycles", "calibration_iterations", "mass_error_relative"])
+
+
 def last_cycle(t, series: dict, period: float):
     """The samples of the last period, open at its start (the periodic splines close it)."""
     t = np.asarray(t)
@@ -106,7 +116,7 @@ def clinical_outputs(result, case: FetalCase) -> dict:
     T = case.period_s
     out: dict = {}
     site_q = {}
-    for site in ("DVin", "DVout", "IUV", "LPV"):
+    for site in SITES:
         hist = site_history(result, case, site)
         t, c = last_cycle(hist["t"], hist, T)
         Q = time_average(t, c["Q"], T)

@@ -61,16 +61,9 @@ import numpy as np
 
 from venosus.errors import InputError
 from venosus.fetal.case import FIELD_NAMES, FetalCase, case_from_mapping, check_case
+from venosus.fetal.outputs import OUTPUT_NAMES  # the names clinical_outputs writes
 from venosus.io.schema import Section, check_number, suggest
 
-_SITES = ("DVin", "DVout", "IUV", "LPV")
-#: the clinical outputs of :func:`venosus.fetal.run.run_case` (numeric keys of ``FetalResult.outputs``)
-OUTPUT_NAMES = tuple(
-    [f"{q.format(s=s)}" for s in _SITES for q in (
-        "Q_{s}_ml_min", "D_{s}_mm", "Vmean_{s}_cm_s", "Vmax_{s}_cm_s", "Vmax_peak_{s}_cm_s",
-        "Vmax_nadir_{s}_cm_s", "PIV_{s}", "DPI_{s}", "h_{s}", "p_{s}_mmHg")]
-    + ["Qsplit_DV_IUV", "Q_DV_over_Q_UV", "Q_UV_ml_min", "p_UV_mmHg", "p_IVC_mmHg",
-       "portocaval_gradient_mmHg", "cycles", "calibration_iterations", "mass_error_relative"])
 #: the DV-inlet waveform features (``FetalResult.features``)
 FEATURE_NAMES = ("S_cm_s", "t_S_s", "D_cm_s", "t_D_s", "A_cm_s", "t_A_s")
 #: the summary's outputs when a sweep file names none

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import ufl
-from dolfinx import fem
+from dolfinx import fem, la
 from dolfinx.fem import petsc
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -278,7 +278,8 @@ class NavierStokes:
             P = P + dP
             self._split()
             u_old.axpy(-1.0, self.u_k.x.petsc_vec)
-            res_u = u_old.norm() / max(self.u_k.x.petsc_vec.norm(), 1e-30)
+            # (la.Vector.norm: PETSc would return a cached norm of the array-modified u_k)
+            res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
             res_c = float(np.max(np.abs(r))) / max(float(np.max(np.abs(P))), 1e-3)
             u_old.destroy()
             if not (np.isfinite(res_u) and np.isfinite(res_c)):

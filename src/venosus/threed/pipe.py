@@ -130,6 +130,8 @@ def _solver(comm, case: PipeCase, params):
 def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 1e-8, max_steps: int = 100,
                solver: str = "direct") -> dict:
     """March to the steady state; return the summary (computed, exact and relative errors)."""
+    from dolfinx import la
+
     from venosus.errors import ConvergenceError
     from venosus.threed.fluid import FluidParams
 
@@ -142,7 +144,7 @@ def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 
         ns.step(lambda Q, P3: {"in": (case.P_in, 0.0), "out": end.coefficients(t_new, dt)})
         end.accept(ns.flow("out"), t_new, dt)
         old.axpy(-1.0, ns.u_n.x.petsc_vec)
-        change = old.norm() / max(ns.u_n.x.petsc_vec.norm(), 1e-30)
+        change = old.norm() / max(la.norm(ns.u_n.x), 1e-30)  # (not the PETSc-cached norm)
         old.destroy()
         if change < tol:
             break

@@ -6,7 +6,9 @@ iteration), ramps the boundary values from zero over ``t_ramp`` and then runs ``
 cycles of 0.43 s with 5 ms steps. Every step the face flows and pressures and the section quantities
 (:mod:`venosus.threed.post`) are recorded; the last cycle is reduced by :mod:`venosus.threed.report`
 to ``summary.json`` (Table 8.4 column names), figures and history CSV. XDMF fields (velocity and
-pressure on the P2 geometry) are written every ``fields_every`` steps of the last cycle.
+pressure on the P2 geometry) are written every ``fields_every`` steps of the last cycle. A step whose
+nonlinear iteration fails is retried once as two half steps (counted in ``timing.halved_steps``);
+a second failure raises :class:`~venosus.errors.ConvergenceError`.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from venosus.errors import InputError
+from venosus.errors import ConvergenceError, InputError
 
 FACES = {"IUV": 1, "DV": 2, "LPV": 3}
 WALL = 4
@@ -50,6 +52,17 @@ def _steps(cfg: CFDConfig, period: float) -> tuple[int, int]:
     if abs(n_cycle * cfg.dt - period) > 1e-6 * period:
         raise InputError(f"dt = {cfg.dt} s does not divide the period {period} s")
     return n_ramp, n_cycle
+
+
+def _advance(ns, ends, t_new: float, dt: float) -> int:
+    """One fluid step to ``t_new`` coupled implicitly to the lumped ends; then advance their states."""
+    def coefficients(Q, P3):
+        return {k: e.coefficients(t_new, dt, P3[k], ns.area(k)) for k, e in ends.items()}
+
+    it = ns.step(coefficients, dt=dt)
+    for k, e in ends.items():
+        e.accept(ns.flow(k), t_new, dt, ns.mean_pressure(k), ns.area(k))
+    return it
 
 
 def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
@@ -105,18 +118,22 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
             hist[f"{name}_{q}"] = []
     profiles = {name: [] for name in DV_SECTIONS}
     mmhg = ends_mod.thesis.MMHG
+    retries = 0
     for n in range(n_total):
         if n == n_ramp:
             ends_mod.release(ends)
         t_new = ns.t + cfg.dt
         t0 = time.perf_counter()
 
-        def coefficients(Q, P3, t_new=t_new):
-            return {k: e.coefficients(t_new, cfg.dt, P3[k], ns.area(k)) for k, e in ends.items()}
-
-        it = ns.step(coefficients)
-        for k, e in ends.items():
-            e.accept(ns.flow(k), t_new, cfg.dt, ns.mean_pressure(k), ns.area(k))
+        try:
+            it = _advance(ns, ends, t_new, cfg.dt)
+        except ConvergenceError as err:  # retry the step as two half steps (state is unchanged)
+            if comm.rank == 0:
+                log(f"step {n + 1}: {err}; retrying with two steps of {cfg.dt / 2:g} s")
+            it = _advance(ns, ends, t_new - cfg.dt / 2, cfg.dt / 2)
+            it += _advance(ns, ends, t_new, cfg.dt / 2)
+            ns.k_dt.value = cfg.dt
+            retries += 1
         step_s = time.perf_counter() - t0
         hist["t_s"].append(ns.t), hist["iterations"].append(it), hist["step_s"].append(step_s)
         hist["linear_iterations"].append(ns.linear_iterations)
@@ -147,7 +164,7 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
               "seconds_per_step_after_ramp": float(np.mean(after_ramp)),
               "seconds_per_cycle_after_ramp": float(np.mean(after_ramp)) * n_cycle,
               "mean_nonlinear_iterations_after_ramp": float(np.mean(hist["iterations"][n_ramp:] or hist["iterations"])),
-              "dofs": ns.W.dofmap.index_map.size_global, "cells": facts["cells"]}
+              "dofs": ns.W.dofmap.index_map.size_global, "cells": facts["cells"], "halved_steps": retries}
     if truncated:
         return {"timing": timing, "truncated": True}
     summary = report.summary(cfg.case, geom, hist, last_start, ecfg.period)

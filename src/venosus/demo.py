@@ -45,7 +45,7 @@ def summary_table(fres):
     """A rich table of the clinical outputs next to the values of the case's thesis Table 8.4 row."""
     from rich.table import Table
 
-    from venosus.fetal.report import COMPARED_OUTPUTS, LABELS, _digits, comparison_rows, reference_source
+    from venosus.fetal.report_data import COMPARED_OUTPUTS, LABELS, _digits, comparison_rows, reference_source
 
     rows = comparison_rows(fres)
     if rows:

@@ -23,7 +23,8 @@ from venosus.cli import main
 from venosus.fetal.case import FetalCase
 from venosus.fetal.outputs import REFERENCE_CASE2, last_cycle, thesis_reference
 from venosus.fetal.plots import FIGURES, MODEL_COLOUR, THESIS_COLOUR, flow_distribution, path_pressures
-from venosus.fetal.report import comparison_rows, ivc_end_drop, reference_source, write_outputs
+from venosus.fetal.report import write_outputs
+from venosus.fetal.report_data import comparison_rows, ivc_end_drop, reference_source
 from venosus.fetal.run import RunProgress, run_case
 from venosus.fetal.scenarios import load_scenario
 

@@ -198,3 +198,21 @@ def test_thesis_case_of_the_scenarios_and_its_range():
     for bad in (12, -1, 2.5, True, "6"):
         with pytest.raises(InputError, match=r"s.yaml: parameters: thesis_case: expected an integer 0\.\.9"):
             scenario_case({"parameters": {"thesis_case": bad}}, "s.yaml")
+
+
+def test_reference_row_regression(reference):
+    """Pins the reference-case outputs quoted in docs/fetal.md (within 2 %)."""
+    o = reference.outputs
+    expected = {"Qsplit_DV_IUV": 0.420, "Vmax_DVin_cm_s": 48.9, "PIV_DVin": 0.664, "p_UV_mmHg": 6.55,
+                "D_DVin_mm": 1.60, "D_LPV_mm": 3.5, "D_IUV_mm": 6.1}
+    for key, value in expected.items():
+        assert o[key] == pytest.approx(value, rel=0.02), key
+
+
+def test_case_limits_for_periodicity_and_profiles():
+    from venosus.fetal.case import check_case
+
+    with pytest.raises(InputError, match=r"max_cycles: expected an integer >= 2"):
+        check_case(FetalCase(max_cycles=1), "s.yaml")
+    with pytest.raises(InputError, match=r"h_IUV.*expected < 1"):
+        check_case(FetalCase(h_IUV=1.0), "s.yaml")

@@ -19,6 +19,8 @@ import time
 import numpy as np
 import pytest
 
+from venosus.fetal.network import DV_SEGMENTS
+
 from venosus.cli import main
 from venosus.fetal.case import FetalCase
 from venosus.fetal.outputs import REFERENCE_CASE2, last_cycle, thesis_reference
@@ -130,7 +132,7 @@ def test_figures_are_valid_non_blank_pngs(written, name):
 def test_figure_data_pressure_paths_and_flows(fres):
     paths = path_pressures(fres)
     dv, lpv = paths
-    assert [v[0] for v in dv["vessels"]] == ["IUV", "DV1", "DV2", "DV3"]
+    assert [v[0] for v in dv["vessels"]] == ["IUV"] + [f"DV{k + 1}" for k in range(DV_SEGMENTS)]
     assert [v[0] for v in lpv["vessels"]] == ["IUV", "LPV"]
     assert dv["probes"][0] == "IUV_in" and "DVin1" in dv["probes"] and dv["probes"][-1] == "DVout"
     assert np.all(np.diff(dv["x_mm"]) > 0)

@@ -130,3 +130,31 @@ def test_blow_up_names_vessel_node_and_time():
     sim = build(doc)
     with pytest.raises(StabilityError, match=r"vessel 'weak', node \d+.* t = [0-9.e-]+ s"):
         sim.advance(1.0)
+
+
+def test_run_to_a_time_already_passed_is_an_error():
+    from venosus.errors import InputError
+
+    sim = build(bifurcation(51))
+    sim.run(t_end=0.05)
+    with pytest.raises(InputError, match="is not after the current time"):
+        sim.run(t_end=0.02)
+
+
+def test_a_simulation_that_stopped_on_an_error_refuses_to_continue():
+    sim = build(bifurcation(51), dt=0.01)
+    with pytest.raises(StabilityError, match="CFL"):
+        sim.advance(0.1)
+    with pytest.raises(StabilityError, match="start a new one"):
+        sim.advance(0.2)
+
+
+def test_periodic_signals_with_different_periods_need_solver_period():
+    from venosus.errors import InputError
+
+    doc = {"vessels": [vessel("v", nodes=21)],
+           "boundaries": {"v.inlet": {"inflow": {"fourier": {"period": 0.5, "mean": 1e-6}}, "reflection": 1.0},
+                          "v.outlet": {"windkessel": {"R1": 1e7, "R2": 1e8, "C": 1e-10,
+                                                      "p0": {"fourier": {"period": 0.4, "mean": 0.0}}}}}}
+    with pytest.raises(InputError, match="different periods"):
+        build(doc).run(cycles=2)

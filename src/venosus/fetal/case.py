@@ -87,7 +87,7 @@ class FetalCase:
 _STRINGS = {"name", "ivc_waveform", "uv_model"}
 _INTS = {"max_cycles", "thesis_case"}
 #: integer fields -> (lowest, highest) allowed value (None: no upper bound)
-_INT_RANGES = {"max_cycles": (1, None), "thesis_case": (0, 9)}
+_INT_RANGES = {"max_cycles": (2, None), "thesis_case": (0, 9)}  # periodicity needs two cycles
 _NONNEG = {"PA_IVC_mmHg", "A_wave_extra_mmHg", "Q_HeL_ml_min", "P0_IVC_mmHg", "P0_HeR_mmHg"}
 UV_MODELS = ("compartment", "cord")
 FIELD_NAMES = tuple(f.name for f in fields(FetalCase))
@@ -110,8 +110,8 @@ def check_case(case: FetalCase, where: str) -> FetalCase:
                 raise InputError(f"{w}: expected {want}{extra}, got {v!r}")
         elif f.name in _NONNEG:
             check_number(v, w, lo=0.0)
-        elif f.name.startswith("h_"):
-            check_number(v, w, lo=0.0, hi=1.0, lo_open=True)
+        elif f.name.startswith("h_"):  # h = 1 would be a flat profile, which has no wall friction
+            check_number(v, w, lo=0.0, hi=1.0, lo_open=True, hi_open=True)
         else:
             check_number(v, w, lo=0.0, lo_open=True)
     if case.uv_model not in UV_MODELS:

@@ -2,20 +2,24 @@
 
 Topology (SI units inside)::
 
-    UV compartment (Eq. 8.15) --> IUV --+--> DV1 -> DV2 -> DV3 --> IVC 3WK (Eq. 8.14, P0W(t) Eq. 8.22)
+    UV compartment (Eq. 8.15) --> IUV --+--> DV1 -> ... -> DV6 --> IVC 3WK (Eq. 8.14, P0W(t) Eq. 8.22)
     [or: cord (1D, UV&WJ wall) + HeL sink]  +--> LPV --------------> HeR 3WK (Eq. 8.14)
 
 - Wall laws come from the tube mechanics of :mod:`venosus.wall` with the Table 8.2 materials
   (isotropic exponential, Eq. 8.12), the D/H ratios of Sec. 8.2.2 and the axial pre-stretch
-  1 + dL/L of the initialisation (Sec. 8.2.2). The DV is three segments whose D/H runs from the
-  isthmus value to the outlet value (a tube law depends on D/H only, not on size).
+  1 + dL/L of the initialisation (Sec. 8.2.2). The DV is six tapered segments, each with the D/H
+  interpolated at its midpoint between the isthmus value (6) and the outlet value (18): 7, 9, ...,
+  17 (a tube law depends on D/H only, not on size).
 - Unloaded reference areas are *calibrated*: the Table 8.4 diameters are time-averaged loaded
   diameters, so A0 of each vessel is chosen so that the law gives the target diameter at the vessel's
   mean transmural pressure (estimated, then corrected from a run; :func:`calibrated_network`).
 - The series resistance of each 3WK and the compartment's Zc are the end's characteristic
   impedance rho c(p)/A at every step (Eq. 8.16).
 - Velocity profile per vessel: the power law (Eq. 9.4) whose h = gamma/(gamma+2) equals the vessel's
-  velocity-profile coefficient, so that friction, momentum flux and Vmax = Vmean/h agree.
+  velocity-profile coefficient (IUV h_IUV, LPV h_LPV, the whole DV h_DVin), so that friction,
+  momentum flux and Vmax = Vmean/h agree there. At the DV outlet the thesis' h = 0.34 describes a
+  skewed 3D jet that no axisymmetric profile represents: h_DVout only converts the outlet's mean
+  velocity to Vmax.
 - ``uv_model: cord`` replaces the compartment by a 1D umbilical-cord vein with the chapter 7 UV&WJ
   fiber-dispersion wall (Table 7.1 mean parameters) fed with the full placental flow Q_UV, and the
   left-lobe flow Q_HeL leaves through a sink branch at the umbilicus (the minor veins along the IUV,
@@ -38,7 +42,7 @@ from venosus.oned.signals import Constant
 
 P_TABLE_MAX = 30.0 * MMHG   #: tabulated wall laws cover 0..30 mmHg transmural (linear beyond)
 SAMPLE_VOLUME = 2e-3        #: DV-inlet sample volume, three sections over 2 mm (Sec. 8.2.2)
-DV_SEGMENTS = 3
+DV_SEGMENTS = 6
 
 
 @dataclass(frozen=True)
@@ -94,10 +98,20 @@ def vessel_specs(case: FetalCase) -> list[VesselSpec]:
                         iuv_law + (case.DH_IUV, round(lam_iuv, 6)), case.h_IUV),
              VesselSpec("LPV", case.L_LPV_mm * mm, case.D_LPV_mm * mm, case.D_LPV_mm * mm,
                         iuv_law + (case.DH_LPV, round(lam_lpv, 6)), case.h_LPV)]
+    # D_DVin is the mean over the 2 mm sample volume (Sec. 8.2.2): the isthmus diameter of the linear
+    # taper is set so that the taper's mean over [0, 2 mm] is D_DVin
+    fs = min(0.5 * SAMPLE_VOLUME * 1e3 / case.L_DV_mm, 0.5)
+    d_isthmus = (case.D_DVin_mm - case.D_DVout_mm * fs) / (1.0 - fs)
+    if d_isthmus <= 0:
+        from venosus.errors import InputError
+
+        raise InputError(f"fetal case '{case.name}': D_DVin_mm = {case.D_DVin_mm:g} with D_DVout_mm = "
+                         f"{case.D_DVout_mm:g} over L_DV_mm = {case.L_DV_mm:g} needs a non-positive "
+                         f"isthmus diameter (the taper is too steep for the 2 mm sample volume)")
     for k in range(DV_SEGMENTS):
         f0, f1 = k / DV_SEGMENTS, (k + 1) / DV_SEGMENTS
-        d0 = case.D_DVin_mm + (case.D_DVout_mm - case.D_DVin_mm) * f0
-        d1 = case.D_DVin_mm + (case.D_DVout_mm - case.D_DVin_mm) * f1
+        d0 = d_isthmus + (case.D_DVout_mm - d_isthmus) * f0
+        d1 = d_isthmus + (case.D_DVout_mm - d_isthmus) * f1
         dh = case.DH_DVin + (case.DH_DVout - case.DH_DVin) * 0.5 * (f0 + f1)
         specs.append(VesselSpec(f"DV{k + 1}", case.L_DV_mm * mm / DV_SEGMENTS, d0 * mm, d1 * mm,
                                 dv_law + (round(dh, 6), round(lam_dv, 6)), case.h_DVin))
@@ -112,9 +126,15 @@ def vessel_specs(case: FetalCase) -> list[VesselSpec]:
 
 def reference_area(law, d_loaded: float, p_mean: float) -> float:
     """Unloaded (zero transmural pressure) area whose loaded area at p_mean has diameter d_loaded."""
+    from venosus.errors import InputError
+
     A_target = np.pi * d_loaded ** 2 / 4.0
     x = np.linspace(0.3, 12.0, 4000)
     p = law.pressure(x, 1.0)
+    if not p[0] <= p_mean <= p[-1]:
+        raise InputError(f"wall law {law.source}: mean transmural pressure {p_mean / MMHG:.3g} mmHg is "
+                         f"outside the range {p[0] / MMHG:.3g}..{p[-1] / MMHG:.3g} mmHg of the table "
+                         f"(A/A0 = 0.3..12) used to calibrate the unloaded diameter")
     ratio = float(np.interp(p_mean, p, x))
     return A_target / ratio
 

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from venosus.fetal.network import DV_SEGMENTS
 from venosus.fetal.outputs import ivc_signal, last_cycle, site_history, thesis_reference
 from venosus.units import MMHG
 
@@ -32,7 +33,8 @@ LPV_COLOUR = "#2e8b57"
 DPI = 150
 
 #: the two paths of the pressure figure: (label, vessels in order, lumped end, colour)
-PATHS = (("UV/IUV \u2192 DV \u2192 IVC", ("IUV", "DV1", "DV2", "DV3"), "IVC", MODEL_COLOUR),
+PATHS = (("UV/IUV \u2192 DV \u2192 IVC", ("IUV",) + tuple(f"DV{k + 1}" for k in range(DV_SEGMENTS)), "IVC",
+          MODEL_COLOUR),
          ("IUV \u2192 LPV \u2192 HeR", ("IUV", "LPV"), "HeR", LPV_COLOUR))
 
 #: key indices of the comparison figure: (output key, label) by panel

@@ -19,7 +19,7 @@ from venosus.lumped import Resistance, UVCompartment, Windkessel3
 from venosus.units import MMHG
 from venosus.oned import boundaries as bc
 from venosus.oned.network import SIDES, Blood, End, Network, Probe, SolverOptions, Vessel
-from venosus.oned.signals import Constant, parse_signal, read_table
+from venosus.oned.signals import Constant, parse_signal, read_columns
 from venosus.oned.wall_laws import Exponential, Laplace, Tabulated
 
 BOUNDARY_KINDS = ("inflow", "pressure", "reflection", "resistance", "windkessel", "compartment")
@@ -215,10 +215,9 @@ def _wall(s: Section, base: Path):
         law = Exponential(b=w.positive("b"), ps=w.positive("ps", 5.0 * MMHG, unit="Pa"))
     else:
         file = base / w.string("file")
-        table = read_table(file, f"{s.source}: {s.path}.table.file", period=None,
-                           columns=("area", "pressure"))
+        areas, pressures, _ = read_columns(file, f"{s.source}: {s.path}.table.file", ("area", "pressure"))
         try:
-            law = Tabulated(areas=table.t, pressures=table.values, source=str(file))
+            law = Tabulated(areas=tuple(areas), pressures=tuple(pressures), source=str(file))
         except InputError as exc:
             raise InputError(f"{s.source}: {s.path}.table.file: {exc}") from None
     w.done()

@@ -60,7 +60,7 @@ class PeriodicTable:
     def _arrays(self):
         t = np.asarray(self.t, float)
         v = np.asarray(self.values, float)
-        if t[-1] < self.period:  # close the period with the first value
+        if t[-1] < t[0] + self.period:  # close the period with the first value
             t = np.append(t, self.period + t[0])
             v = np.append(v, v[0])
         return t, v
@@ -107,11 +107,30 @@ Signal = Constant | Gaussian | PeriodicTable | Fourier
 SIGNAL_KINDS = ("constant", "gaussian", "table", "fourier")
 
 
-def read_table(path: Path, source: str, period: float | None = None,
-               columns: tuple[str, str] = ("t", "value")) -> PeriodicTable:
-    """Read a two-column (time s, value) text/CSV file, one period; header lines are allowed.
+def read_table(path: Path, source: str, period: float | None = None) -> PeriodicTable:
+    """Read a periodic signal: two columns (time s, value), one period; header lines are allowed.
 
-    ``columns`` names the two columns in messages (a wall-law table is (area, pressure)).
+    Without ``period`` the table must be one closed period (last value = first value) and its time
+    span is the period.
+    """
+    t, v, lines = read_columns(path, source, ("t", "value"))
+    if period is None:
+        # one closed period (the last row repeats the first, as openBF's inlet files do)
+        if not np.isclose(v[-1], v[0], rtol=1e-9, atol=1e-12 * max(1.0, float(np.max(np.abs(v))))):
+            raise InputError(f"{source}: {path}: the table's last value {v[-1]:g} (line {lines[-1]}) "
+                             f"differs from its first {v[0]:g}, so its period is not the span of its "
+                             f"times: give 'period' (s) next to 'table'")
+        period = float(t[-1] - t[0]) if t[-1] > t[0] else None
+    if period is None or period < t[-1] - t[0]:
+        raise InputError(f"{source}: period {period} s is shorter than the table's span "
+                         f"{t[-1] - t[0]:g} s in '{path}'")
+    return PeriodicTable(tuple(t), tuple(v), float(period))
+
+
+def read_columns(path: Path, source: str, columns: tuple[str, str]):
+    """Two numeric columns of a text/CSV file, the first strictly increasing: (x, y, line numbers).
+
+    ``columns`` names them in messages (a signal is (t, value), a wall-law table (area, pressure)).
     """
     first, second = columns
     try:
@@ -152,12 +171,7 @@ def read_table(path: Path, source: str, period: float | None = None,
         name = "time" if first == "t" else first
         raise InputError(f"{source}: {path}: line {lines[bad[0] + 1]}: {name} must increase; "
                          f"{first}={t[bad[0] + 1]:g} follows {first}={t[bad[0]]:g} (line {lines[bad[0]]})")
-    if period is None:
-        period = float(t[-1] - t[0]) if t[-1] > t[0] else None
-    if period is None or period < t[-1] - t[0]:
-        raise InputError(f"{source}: period {period} s is shorter than the table's span "
-                         f"{t[-1] - t[0]:g} s in '{path}'")
-    return PeriodicTable(tuple(t), tuple(v), float(period))
+    return t, v, lines
 
 
 def parse_signal(value, source: str, path: str, base_dir: Path) -> Signal:

@@ -57,6 +57,7 @@ class Simulation:
         self.t = 0.0
         self.info = np.zeros(6, dtype=np.int64)
         self.fval = np.array([0.0, 0.0, np.inf, 0.0, 0.0])
+        self._failed = False
         self._probe_nodes = self._locate_probes()
         self._pi = np.array([i for i, _ in self._probe_nodes.values()], dtype=np.int64)
         self._pw = np.array([w for _, w in self._probe_nodes.values()], dtype=float)
@@ -118,6 +119,9 @@ class Simulation:
                 out_k=None) -> None:
         """Advance until ``t >= t_stop`` or by ``max_steps`` steps, filling the probe rows whose
         output times are passed (``out_t``, ``out_rows``, counter ``out_k``); raise on instability."""
+        if self._failed:
+            raise StabilityError(f"{self.net.source}: this simulation stopped on an error at t = "
+                                 f"{self.t:.6g} s and its boundary states are not consistent; start a new one")
         a, o = self.a, self.options
         Ah, qh, ph, dpdAh, A1, q1 = self._scratch
         if out_t is None:
@@ -129,6 +133,7 @@ class Simulation:
             a.deltas, a.frics, o.cfl, o.dt or 0.0, o.characteristic_passes, self.t, t_stop, max_steps, self.info, self.fval,
             self._pi, self._pw, out_t, out_rows, out_k)
         if self.info[0] != stepper.OK:
+            self._failed = True
             self._raise()
 
     def _raise(self) -> None:
@@ -193,10 +198,15 @@ class Simulation:
             n_out = cycles * n_cycle
         elif t_end is None:
             raise InputError(f"{self.net.source}: solver: give t_end or cycles")
+        elif not t_end > t0:
+            raise InputError(f"{self.net.source}: t_end = {t_end:g} s is not after the current time "
+                             f"{t0:g} s (t_end is absolute; cycles count from now)")
         else:
             n_cycle = None
             n_out = max(10, math.ceil((t_end - t0) / o.output_interval - 1e-9))
         times = np.linspace(t0, t_end, n_out + 1)
+        self.fval[2:5] = (np.inf, 0.0, 0.0)  # per-run statistics: dt_min, dt_max, junction residual
+        self.info[5] = 0
         names = list(self._probe_nodes)
         rows = np.full((n_out + 1, 3 * len(names)), np.nan)
         rows[0] = [x for n in names for x in self.sample()[n]]
@@ -265,11 +275,19 @@ class Simulation:
         return res
 
     def signal_period(self) -> float | None:
-        """The period of the first periodic boundary signal, if any."""
-        for _, spec in self.net.boundaries:
-            for attr in ("signal", "p0"):
+        """The common period of the periodic boundary signals, if any (they must agree)."""
+        found = {}
+        for end, spec in self.net.boundaries:
+            for attr in ("signal", "p0", "q0"):
                 period = getattr(getattr(spec, attr, None), "period", None)
                 if period:
-                    return float(period)
-        return None
+                    found[str(end)] = float(period)
+        if not found:
+            return None
+        periods = sorted(set(found.values()))
+        if periods[-1] - periods[0] > 1e-9 * periods[-1]:
+            listing = ", ".join(f"{k}: {v:g} s" for k, v in found.items())
+            raise InputError(f"{self.net.source}: the periodic boundary signals have different periods "
+                             f"({listing}); give solver.period")
+        return periods[0]
 

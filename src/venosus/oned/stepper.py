@@ -197,6 +197,12 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                         dl = pressure(laws[v], par, i, tab, Al)[1]
                     dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p, Al,
                                                                     ql, dl, rho, deltas[v], frics[v])
+                    if lam2 >= 0.0 or lam1 <= 0.0:
+                        info[0] = SUPERSONIC
+                        info[1] = v
+                        info[2] = i - off[v]
+                        fval[0] = t
+                        return t
                     nodes[j] = i
                     jl[j] = laws[v]
                     signs[j] = 1.0 if side == 1 else -1.0

@@ -59,6 +59,9 @@ def test_lower_bound_and_identifiability_warning(table61):
     assert any("a1" in w and "not determined" in w for w in fit.uncertainty.warnings)
     assert u["a3"].ci_low < fit.params["a3"] < u["a3"].ci_high
     assert fit.uncertainty.n_boot >= 25
+    boot = fit.info["bootstrap"]  # the bookkeeping of the resamples is reported, not hidden
+    assert boot["requested"] == 30 and boot["used"] == fit.uncertainty.n_boot
+    assert boot["used"] + boot["failed"] + boot["skipped_degenerate"] == 30
 
 
 def test_well_determined_sample_has_no_a1_warning(table61):

@@ -122,15 +122,16 @@ def fit_direct(data: InflationData, geometry: TubeGeometry, lambda_z: float = 1.
     x, sol = fit(ri, p)
     res = tube_state(IsoExp(a1=x[0], a2=x[1], a3=x[2]), geometry, lambda_z, ri).p - p
     J = sol.jac
-    samples = None
+    samples, boot = None, None
     if n_boot > 0:
-        samples = bootstrap(lambda idx: fit(ri[idx], p[idx])[0], data.n, n_boot, seed, min_unique=4)
+        samples, boot = bootstrap(lambda idx: fit(ri[idx], p[idx])[0], data.n, n_boot, seed, min_unique=4)
     unc = assess(("a1", "a2", "a3"), x, [a1_min, 0.0, 0.0], [np.inf, np.inf, A3_MAX], J, res, samples)
     return FitResult(material=IsoExp(a1=float(x[0]), a2=float(x[1]), a3=float(x[2])), geometry=geometry,
                      lambda_z=float(lambda_z), method="direct", converged=True, iterations=int(sol.nfev),
                      rms_pressure_Pa=float(np.sqrt(np.mean(res ** 2))), objective=float(np.sum(res ** 2)),
                      residuals={"p_Pa": p, "ri_m": ri, "p_residual_Pa": res},
-                     info={"eps_mmHg": float(np.sqrt(np.sum(res ** 2)) / MMHG), "a1_min_Pa": a1_min},
+                     info={"eps_mmHg": float(np.sqrt(np.sum(res ** 2)) / MMHG), "a1_min_Pa": a1_min,
+                           **({"bootstrap": boot} if boot else {})},
                      uncertainty=unc)
 
 

@@ -220,9 +220,11 @@ def fit_direct(data: InflationData, lambda_z: float, *, geometry: TubeGeometry |
             if s.status <= 0:
                 raise ConvergenceError("bootstrap refit did not converge")
             return s.x
-        samples = bootstrap(refit, data.n, n_boot, seed, min_unique=len(prob.names) + 1)
-    return _result(prob, best.x, "direct", nfev, samples,
-                   {"starts": len(starts), "local_minima": sorted(minima)})
+        samples, boot = bootstrap(refit, data.n, n_boot, seed, min_unique=len(prob.names) + 1)
+    info = {"starts": len(starts), "local_minima": sorted(minima)}
+    if n_boot > 0:
+        info["bootstrap"] = boot
+    return _result(prob, best.x, "direct", nfev, samples, info)
 
 
 def fit_alg2(data: InflationData, lambda_z: float, A0: float, *, z0=None, beta: float = math.radians(10.0),

@@ -87,23 +87,28 @@ def linearized(J: np.ndarray, residual: np.ndarray, x: np.ndarray, n_params: int
 
 
 def bootstrap(refit: Callable[[np.ndarray], np.ndarray], n_points: int, n_boot: int, seed: int = 0,
-              min_unique: int | None = None) -> np.ndarray:
-    """Parameter samples (n_ok, k) from refits on resampled data indices.
+              min_unique: int | None = None) -> tuple[np.ndarray, dict]:
+    """Parameter samples (n_ok, k) from refits on resampled data indices, and their bookkeeping.
 
-    ``refit(idx)`` returns the parameter vector fitted to points ``idx``; refits that raise
-    :class:`ConvergenceError` are dropped (counted by the caller from the shape).
+    ``refit(idx)`` returns the parameter vector fitted to points ``idx``. Resamples with fewer than
+    ``min_unique`` distinct points are skipped and refits that raise :class:`ConvergenceError` are
+    counted as failed; the returned dict says how many were requested, used, skipped and failed, so
+    the result reports it rather than hiding it.
     """
     rng = np.random.default_rng(seed)
     out = []
+    skipped = failed = 0
     for _ in range(n_boot):
         idx = np.sort(rng.integers(0, n_points, n_points))
         if min_unique and np.unique(idx).size < min_unique:
+            skipped += 1
             continue
         try:
             out.append(np.asarray(refit(idx), float))
         except ConvergenceError:
-            continue
-    return np.array(out)
+            failed += 1
+    stats = {"requested": int(n_boot), "used": len(out), "skipped_degenerate": skipped, "failed": failed}
+    return np.array(out), stats
 
 
 def assess(names, x, lb, ub, J, residual, samples: np.ndarray | None = None, rel_limit: float = 0.5):

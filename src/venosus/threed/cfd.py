@@ -81,7 +81,10 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     geom = Bifurcation.from_case(cfg.case, **cfg.geometry)
     data, facts = mesh_mod.bifurcation_mesh(comm, geom, cfg.grid)
     params = FluidParams(dt=cfg.dt, solver=cfg.solver)
-    ns = NavierStokes(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("DV", "LPV"),
+    # backflow stabilisation on all three faces: on Gamma_IUV it acts on the inflow (w.n < 0) and
+    # adds rho/2 (u.n)^2 there (a total-pressure-like inlet, ~0.05 mmHg at the IUV velocities);
+    # without it grid 1 diverged at t = 0.675 s (case 1), as the coarse pipe did at its inflow face
+    ns = NavierStokes(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
                       no_tangential=("IUV",))
     faces = geom.faces()
     radii = {k: faces[k][2] * 1e-3 for k in FACES}

@@ -203,7 +203,7 @@ def test_thesis_case_of_the_scenarios_and_its_range():
 def test_reference_row_regression(reference):
     """Pins the reference-case outputs quoted in docs/fetal.md (within 2 %)."""
     o = reference.outputs
-    expected = {"Qsplit_DV_IUV": 0.420, "Vmax_DVin_cm_s": 48.9, "PIV_DVin": 0.664, "p_UV_mmHg": 6.55,
+    expected = {"Qsplit_DV_IUV": 0.415, "Vmax_DVin_cm_s": 48.1, "PIV_DVin": 0.662, "p_UV_mmHg": 6.62,
                 "D_DVin_mm": 1.60, "D_LPV_mm": 3.5, "D_IUV_mm": 6.1}
     for key, value in expected.items():
         assert o[key] == pytest.approx(value, rel=0.02), key

@@ -7,9 +7,10 @@ Topology (SI units inside)::
 
 - Wall laws come from the tube mechanics of :mod:`venosus.wall` with the Table 8.2 materials
   (isotropic exponential, Eq. 8.12), the D/H ratios of Sec. 8.2.2 and the axial pre-stretch
-  1 + dL/L of the initialisation (Sec. 8.2.2). The DV is six tapered segments, each with the D/H
-  interpolated at its midpoint between the isthmus value (6) and the outlet value (18): 7, 9, ...,
-  17 (a tube law depends on D/H only, not on size).
+  1 + dL/L of the initialisation (Sec. 8.2.2). The DV is an isthmus cylinder of D_DVin over the
+  2 mm Doppler sample volume (Table 8.4's D_DVin is that volume's mean diameter), then a cone of
+  five segments to D_DVout whose D/H runs from the isthmus value (6) to the outlet value (18) at the
+  segment midpoints (a tube law depends on D/H only, not on size).
 - Unloaded reference areas are *calibrated*: the Table 8.4 diameters are time-averaged loaded
   diameters, so A0 of each vessel is chosen so that the law gives the target diameter at the vessel's
   mean transmural pressure (estimated, then corrected from a run; :func:`calibrated_network`).
@@ -98,22 +99,21 @@ def vessel_specs(case: FetalCase) -> list[VesselSpec]:
                         iuv_law + (case.DH_IUV, round(lam_iuv, 6)), case.h_IUV),
              VesselSpec("LPV", case.L_LPV_mm * mm, case.D_LPV_mm * mm, case.D_LPV_mm * mm,
                         iuv_law + (case.DH_LPV, round(lam_lpv, 6)), case.h_LPV)]
-    # D_DVin is the mean over the 2 mm sample volume (Sec. 8.2.2): the isthmus diameter of the linear
-    # taper is set so that the taper's mean over [0, 2 mm] is D_DVin
-    fs = min(0.5 * SAMPLE_VOLUME * 1e3 / case.L_DV_mm, 0.5)
-    d_isthmus = (case.D_DVin_mm - case.D_DVout_mm * fs) / (1.0 - fs)
-    if d_isthmus <= 0:
-        from venosus.errors import InputError
-
-        raise InputError(f"fetal case '{case.name}': D_DVin_mm = {case.D_DVin_mm:g} with D_DVout_mm = "
-                         f"{case.D_DVout_mm:g} over L_DV_mm = {case.L_DV_mm:g} needs a non-positive "
-                         f"isthmus diameter (the taper is too steep for the 2 mm sample volume)")
-    for k in range(DV_SEGMENTS):
-        f0, f1 = k / DV_SEGMENTS, (k + 1) / DV_SEGMENTS
-        d0 = d_isthmus + (case.D_DVout_mm - d_isthmus) * f0
-        d1 = d_isthmus + (case.D_DVout_mm - d_isthmus) * f1
+    # D_DVin is the mean over the 2 mm Doppler sample volume at the DV inlet (Sec. 8.2.2): the first
+    # segment is the isthmus, a cylinder of D_DVin over the sample volume (at most 40 % of the DV);
+    # the remaining segments make a cone from D_DVin to D_DVout (after Mavrides et al.: narrow
+    # isthmus, then a gradual widening), with D/H running from the isthmus to the outlet value.
+    L_dv = case.L_DV_mm * mm
+    L_isth = min(SAMPLE_VOLUME, 0.4 * L_dv)
+    specs.append(VesselSpec("DV1", L_isth, case.D_DVin_mm * mm, case.D_DVin_mm * mm,
+                            dv_law + (case.DH_DVin, round(lam_dv, 6)), case.h_DVin))
+    n_cone = DV_SEGMENTS - 1
+    for k in range(n_cone):
+        f0, f1 = k / n_cone, (k + 1) / n_cone
+        d0 = case.D_DVin_mm + (case.D_DVout_mm - case.D_DVin_mm) * f0
+        d1 = case.D_DVin_mm + (case.D_DVout_mm - case.D_DVin_mm) * f1
         dh = case.DH_DVin + (case.DH_DVout - case.DH_DVin) * 0.5 * (f0 + f1)
-        specs.append(VesselSpec(f"DV{k + 1}", case.L_DV_mm * mm / DV_SEGMENTS, d0 * mm, d1 * mm,
+        specs.append(VesselSpec(f"DV{k + 2}", (L_dv - L_isth) / n_cone, d0 * mm, d1 * mm,
                                 dv_law + (round(dh, 6), round(lam_dv, 6)), case.h_DVin))
     if case.uv_model == "cord":
         specs.append(VesselSpec("cord", case.cord_length_mm * mm, case.D_IUV_mm * mm, case.D_IUV_mm * mm,
@@ -174,9 +174,8 @@ def build_network(case: FetalCase, p_mean: dict[str, float]) -> tuple[Network, S
         boundaries.append((End("IUV", "inlet"), bc.CompartmentEnd(uv, Constant(q0), matched=True)))
     probes = [Probe("IUV_in", "IUV", 0.0), Probe("IUV", "IUV", 0.5), Probe("LPV", "LPV", 0.5),
               Probe("DVout", last_dv, 1.0)]
-    seg = case.L_DV_mm * 1e-3 / DV_SEGMENTS
-    for k, z in enumerate(np.linspace(0.0, min(SAMPLE_VOLUME, seg), 3)):
-        probes.append(Probe(f"DVin{k + 1}", "DV1", float(z / seg)))
+    for k, frac in enumerate((0.0, 0.5, 1.0)):  # three sections over the sample volume (the isthmus)
+        probes.append(Probe(f"DVin{k + 1}", "DV1", frac))
     if case.uv_model == "cord":
         probes.append(Probe("cord_in", "cord", 0.0))
     probes += [Probe(f"mid_{v.name}", v.name, 0.5) for v in vessels]  # for the calibration
@@ -196,5 +195,5 @@ def first_estimate(case: FetalCase) -> dict[str, float]:
     est = {"IUV": p_iuv, "LPV": p_iuv, "cord": p_iuv, "HeL": p_iuv}
     for k in range(DV_SEGMENTS):
         f = (k + 0.5) / DV_SEGMENTS
-        est[f"DV{k + 1}"] = p_iuv + (p_ivc - p_iuv) * f
+        est[f"DV{k + 1}"] = p_iuv + (p_ivc - p_iuv) * f  # a rough guess: the calibration corrects it
     return est

@@ -19,7 +19,7 @@ CSV = pathlib.Path(__file__).resolve().parents[3] / "shared/spec/tables/table_8_
 
 @pytest.mark.slow
 def test_case1_grid1_one_cycle(tmp_path):
-    cfg = cfd.CFDConfig(case=1, grid=1, cycles=1, t_ramp=0.1, solver="direct", fields_every=43)
+    cfg = cfd.CFDConfig(case=1, grid=1, cycles=1, t_ramp=0.2, solver="direct", fields_every=43)
     res = cfd.run(MPI.COMM_WORLD, cfg, tmp_path, log=lambda m: None)
     on_disk = json.loads((tmp_path / "summary.json").read_text())
     if CSV.exists():

@@ -143,7 +143,6 @@ class NavierStokes:
             M = petsc.assemble_matrix(fem.form(p * q * dx))
             K.assemble(), M.assemble()
             self._schur = (K, M)
-
         self._flux = {k: fem.form(ufl.dot(self.u_k, n) * ds(t)) for k, t in faces.items()}
         self._parea = {k: fem.form(self.p_k * ds(t)) for k, t in faces.items()}
         self._area = {k: self._assemble(fem.form(fem.Constant(mesh, 1.0) * ds(t))) for k, t in faces.items()}
@@ -262,8 +261,7 @@ class NavierStokes:
             P3 = {k: self.mean_pressure(k) for k in names}
             Qd = dict(zip(names, Q0))
             coef = ends(Qd, P3)
-            a = np.array([coef[k][0] for k in names], dtype=float)
-            bq = np.array([coef[k][1] for k in names], dtype=float)
+            a, bq = (np.array([coef[k][i] for k in names], dtype=float) for i in (0, 1))
             r = P - (a + bq * Q0)
             # the lumped coefficients may depend on P* (Zc(P*), Eq. 8.25): with P* ~ P, add their
             # derivative to the interface Jacobian (finite difference of the cheap lumped side)
@@ -277,8 +275,7 @@ class NavierStokes:
                 x.axpy(d, self._y[k])
             P = P + dP
             self._split()
-            u_old.axpy(-1.0, self.u_k.x.petsc_vec)
-            # (la.Vector.norm: PETSc would return a cached norm of the array-modified u_k)
+            u_old.axpy(-1.0, self.u_k.x.petsc_vec)  # la.norm: PETSc caches norms of array-modified vectors
             res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
             res_c = float(np.max(np.abs(r))) / max(float(np.max(np.abs(P))), 1e-3)
             u_old.destroy()

@@ -180,7 +180,11 @@ def mutated(draw, original: dict, rounds: int = 3):
             new = draw(misspell(key))
             parent[new] = parent.pop(key)
         elif action == "scale" and isinstance(parent[key], (int, float)) and not isinstance(parent[key], bool):
-            parent[key] = parent[key] * draw(st.sampled_from([0, -1, 1e-12, 1e12, 1e308, math.nan, math.inf]))
+            factor = draw(st.sampled_from([0, -1, 1e-12, 1e12, 1e308, math.nan, math.inf]))
+            try:
+                parent[key] = parent[key] * factor
+            except OverflowError:  # a huge int times a float: the harness, not the loader
+                parent[key] = math.inf
         elif action == "number":
             parent[key] = draw(numbers)
         elif action == "duplicate" and isinstance(parent, list):

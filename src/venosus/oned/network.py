@@ -104,6 +104,11 @@ class Network:
             if n in seen:
                 raise InputError(f"{self.source}: vessels: the name '{n}' is used twice")
             seen.add(n)
+        for v in self.vessels:  # e.g. a radius of 1e-200 m squares to an area of 0
+            for where, a in (("inlet", v.area_inlet), ("outlet", v.area_outlet)):
+                if not 0.0 < a < float("inf"):
+                    raise InputError(f"{self.source}: vessel '{v.name}': reference area at the {where} "
+                                     f"is {a:g} m^2 (expected a finite area > 0)")
         used: dict[End, str] = {}
 
         def use(end: End, by: str) -> None:

@@ -1,11 +1,11 @@
-"""Shared fixtures of the wall tests: the thesis tables (skipped cleanly when absent)."""
+"""Fixtures shared by all tests: the thesis tables (skipped cleanly when absent)."""
 
 import csv
 from pathlib import Path
 
 import pytest
 
-TABLES = Path(__file__).parents[2] / ".." / "shared" / "spec" / "tables"
+TABLES = Path(__file__).parents[1] / ".." / "shared" / "spec" / "tables"
 
 
 def read_table(name):

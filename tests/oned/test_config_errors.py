@@ -39,7 +39,7 @@ def base() -> dict:
     }
 
 
-def expect_error(path: Path, capsys, *fragments: str) -> str:
+def check_error(path: Path, capsys, *fragments: str) -> str:
     """``oned check`` fails with one line naming the file and all ``fragments``; so does load_network."""
     rc = main(["oned", "check", str(path)])
     captured = capsys.readouterr()
@@ -263,7 +263,7 @@ CASES = [
 def test_bad_network(tmp_path, capsys, change, fragments):
     d = base()
     change(d)
-    expect_error(write(tmp_path, d), capsys, *fragments)
+    check_error(write(tmp_path, d), capsys, *fragments)
 
 
 def test_case_ids_unique():
@@ -294,7 +294,7 @@ TEXT_CASES = [
 
 @pytest.mark.parametrize("text, fragments", [c[1:] for c in TEXT_CASES], ids=[c[0] for c in TEXT_CASES])
 def test_bad_text(tmp_path, capsys, text, fragments):
-    expect_error(write(tmp_path, text), capsys, *fragments)
+    check_error(write(tmp_path, text), capsys, *fragments)
 
 
 def test_yaml_merge_keys_are_not_duplicates(tmp_path, capsys):
@@ -302,7 +302,7 @@ def test_yaml_merge_keys_are_not_duplicates(tmp_path, capsys):
     d = yaml.safe_load(text)
     assert d["x-law"]  # the anchor is there; the file has one unknown key only
     text = BASE_TEXT + "solver2: &s {t_end: 0.1}\n"
-    expect_error(write(tmp_path, text), capsys, "solver2: unknown key 'solver2'")
+    check_error(write(tmp_path, text), capsys, "solver2: unknown key 'solver2'")
     merged = BASE_TEXT.replace("solver:\n  t_end: 0.05", "solver:\n  <<: {t_end: 0.05, cfl: 0.5}\n  t_end: 0.04")
     path = write(tmp_path, merged, "merged.yaml")
     _, opts = load_network(path)
@@ -310,11 +310,11 @@ def test_yaml_merge_keys_are_not_duplicates(tmp_path, capsys):
 
 
 def test_missing_and_binary_network_file(tmp_path, capsys):
-    expect_error(tmp_path / "nothere.yaml", capsys, "cannot read the network file", "No such file")
+    check_error(tmp_path / "nothere.yaml", capsys, "cannot read the network file", "No such file")
     binary = tmp_path / "net.bin"
     binary.write_bytes(b"\xff\xfe\x00\x81" * 8)
-    expect_error(binary, capsys, "not a text file")
-    expect_error(tmp_path, capsys, "cannot read the network file")  # a directory
+    check_error(binary, capsys, "not a text file")
+    check_error(tmp_path, capsys, "cannot read the network file")  # a directory
 
 
 def test_numbers_as_strings_are_read(tmp_path):
@@ -360,7 +360,7 @@ TABLE_CASES = [
 
 @pytest.mark.parametrize("table, spec, fragments", [c[1:] for c in TABLE_CASES], ids=[c[0] for c in TABLE_CASES])
 def test_bad_signal_table(tmp_path, capsys, table, spec, fragments):
-    expect_error(_with_table(tmp_path, table, spec), capsys, *fragments)
+    check_error(_with_table(tmp_path, table, spec), capsys, *fragments)
 
 
 def test_signal_table_reads(tmp_path):
@@ -380,11 +380,11 @@ def test_bad_wall_table(tmp_path, capsys):
     d = base()
     d["vessels"][1]["wall"] = {"table": {"file": "law.csv"}}
     path = write(tmp_path, d)
-    expect_error(path, capsys, "vessels[1].wall.table.file", "law.csv", "No such file")
+    check_error(path, capsys, "vessels[1].wall.table.file", "law.csv", "No such file")
     (tmp_path / "law.csv").write_text("A,p\n1e-4 -100\n0.9e-4 0\n2e-4 100\n")
-    expect_error(path, capsys, "law.csv", "line 3", "area must increase", "area=9e-05 follows area=0.0001")
+    check_error(path, capsys, "law.csv", "line 3", "area must increase", "area=9e-05 follows area=0.0001")
     (tmp_path / "law.csv").write_text("1e-4 100\n2e-4 200\n3e-4 300\n")
-    expect_error(path, capsys, "vessels[1].wall.table.file", "zero transmural pressure")
+    check_error(path, capsys, "vessels[1].wall.table.file", "zero transmural pressure")
     (tmp_path / "law.csv").write_text("1e-4 -100\n2e-4 0\n3e-4 300\n")
     net, _ = load_network(path)
     law = net.vessels[1].wall
@@ -394,7 +394,7 @@ def test_bad_wall_table(tmp_path, capsys):
 # -- openBF files -------------------------------------------------------------------------------------
 
 def test_openbf_circle_of_willis_misspelt_key(capsys):
-    expect_error(COW, capsys, "network[0].gamma profile", "unknown key 'gamma profile'",
+    check_error(COW, capsys, "network[0].gamma profile", "unknown key 'gamma profile'",
                  "did you mean 'gamma_profile'?")
 
 
@@ -402,10 +402,10 @@ def test_openbf_circle_of_willis_missing_inlet_file(tmp_path, capsys):
     text = COW.read_text().replace("gamma profile", "gamma_profile")
     path = write(tmp_path, text, "cow.yaml")
     # its wk3 outlets give R1 and Cc only: a clear error, not a guess
-    expect_error(path, capsys, "network[7].R2", "missing", "three-element Windkessel")
+    check_error(path, capsys, "network[7].R2", "missing", "three-element Windkessel")
     text = text.replace("    outlet: wk3\n", "    outlet: wk3\n    R2: 1.0e9\n")
     path = write(tmp_path, text, "cow.yaml")
-    expect_error(path, capsys, "inlet_file: missing (required)", "inlet node 1")
+    check_error(path, capsys, "inlet_file: missing (required)", "inlet node 1")
 
 
 def _ibif(tmp_path, change) -> Path:
@@ -443,4 +443,4 @@ OPENBF_CASES = [
 
 @pytest.mark.parametrize("change, fragments", [c[1:] for c in OPENBF_CASES], ids=[c[0] for c in OPENBF_CASES])
 def test_bad_openbf(tmp_path, capsys, change, fragments):
-    expect_error(_ibif(tmp_path, change), capsys, *fragments)
+    check_error(_ibif(tmp_path, change), capsys, *fragments)

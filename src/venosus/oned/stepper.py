@@ -76,6 +76,17 @@ def conservative_ends(lo, hi, dt, dz, A, q, qh, A1, q1):
 
 
 @njit(cache=True)
+def _stop(info, fval, code, vessel, node, t_at, value, t):
+    """Record why the loop stops (status, vessel, node, time, value) and return the last good time."""
+    info[0] = code
+    info[1] = vessel
+    info[2] = node
+    fval[0] = t_at
+    fval[1] = value
+    return t
+
+
+@njit(cache=True)
 def _end(off, v, side):
     if side == 0:
         return off[v], off[v] + 1
@@ -148,11 +159,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                 dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p, Al, ql,
                                                                 dl, rho, deltas[v], frics[v])
                 if lam2 >= 0.0 or lam1 <= 0.0:
-                    info[0] = SUPERSONIC
-                    info[1] = v
-                    info[2] = i - off[v]
-                    fval[0] = t
-                    return t
+                    return _stop(info, fval, SUPERSONIC, v, i - off[v], t, 0.0, t)
                 dw_in = incoming_increment(bc_kind[b], side, bc_par[b], bc_state[b], g, dt, p[i], q[i],
                                            Z1, Z2, dw_out)
                 w1 = dw_in if side == 0 else dw_out
@@ -161,12 +168,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                 q1[i] = q[i] + w1 + w2
                 A1[i] = area_from_pressure(laws[v], par, i, tab, p_new, A[i])
                 if A1[i] <= 0.0:
-                    info[0] = INVERSION
-                    info[1] = v
-                    info[2] = i - off[v]
-                    fval[0] = t_new
-                    fval[1] = p_new
-                    return t
+                    return _stop(info, fval, INVERSION, v, i - off[v], t_new, p_new, t)
                 Al = 0.5 * (A[i] + A1[i])
                 ql = 0.5 * (q[i] + q1[i])
                 dl = pressure(laws[v], par, i, tab, Al)[1]
@@ -198,11 +200,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                     dw_out, Z1, Z2, lam1, lam2 = outgoing_increment(side, i, nbr, dt, dz[v], A, q, p, Al,
                                                                     ql, dl, rho, deltas[v], frics[v])
                     if lam2 >= 0.0 or lam1 <= 0.0:
-                        info[0] = SUPERSONIC
-                        info[1] = v
-                        info[2] = i - off[v]
-                        fval[0] = t
-                        return t
+                        return _stop(info, fval, SUPERSONIC, v, i - off[v], t, 0.0, t)
                     nodes[j] = i
                     jl[j] = laws[v]
                     signs[j] = 1.0 if side == 1 else -1.0
@@ -238,23 +236,13 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
         for v in range(nv):
             if not (A1[off[v]] > 0.0 and A1[off[v + 1] - 1] > 0.0):
                 bad = off[v] if not A1[off[v]] > 0.0 else off[v + 1] - 1
-                info[0] = NAN_OR_AREA
-                info[1] = v
-                info[2] = bad - off[v]
-                fval[0] = t_new
-                fval[1] = A1[bad]
-                return t
+                return _stop(info, fval, NAN_OR_AREA, v, bad - off[v], t_new, A1[bad], t)
         rate = 0.0
         for v in range(nv):
             r, bad = accept_vessel(laws[v], par, tab, A, q, p, dpdA, A1, q1, off[v], off[v + 1], dz[v],
                                    rho, deltas[v])
             if bad >= 0:  # the state is now partly updated: report, the run stops here
-                info[0] = NAN_OR_AREA
-                info[1] = v
-                info[2] = bad - off[v]
-                fval[0] = t_new
-                fval[1] = A1[bad]
-                return t
+                return _stop(info, fval, NAN_OR_AREA, v, bad - off[v], t_new, A1[bad], t)
             rate = max(rate, r)
         _sample(probe_i, probe_w, p, q, A, after)
         k = out_k[0]

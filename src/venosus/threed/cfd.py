@@ -34,7 +34,7 @@ class CFDConfig:
     cycles: int = 3
     t_ramp: float = 0.2          # s, initialisation phase
     dt: float = 5.0e-3           # s (Sec. 8.2.2)
-    solver: str = "krylov"       # or "direct"
+    solver: str = "direct"       # or "krylov" (measured slower on grids 1-2, docs/threed.md)
     wave_speed_m_s: float | None = None
     geometry: dict = field(default_factory=dict)  # overrides, e.g. {"notch_radius": 0.5}
     fields_every: int = 4        # XDMF output interval (steps) in the last cycle; 0: none

@@ -125,7 +125,7 @@ def register(sub) -> None:
     c.add_argument("--grid", type=int, default=2)
     c.add_argument("--cycles", type=int, default=3, help="cardiac cycles after the ramp (0.43 s each)")
     c.add_argument("--ramp", type=float, default=0.2, help="initialisation ramp (s)")
-    c.add_argument("--solver", choices=("direct", "krylov"), default="krylov")
+    c.add_argument("--solver", choices=("direct", "krylov"), default="direct")
     c.add_argument("--wave-speed", type=float, default=None,
                    help="constant wave speed (m/s) for Zc = rho c / A; default: tube model of Table 8.2")
     c.add_argument("--fields-every", type=int, default=4, help="XDMF output every N steps of the last cycle (0: none)")

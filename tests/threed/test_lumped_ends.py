@@ -14,8 +14,13 @@ from venosus.threed.coupling import LumpedEnd
 def test_ivc_waveform_normalisation_and_features():
     t = np.linspace(0, ivc.PERIOD, 2001)
     p = ivc.pw(t)
-    assert np.mean(p[:-1]) == pytest.approx(0.0, abs=1e-4)
-    assert p.max() - p.min() == pytest.approx(1.0, abs=1e-3)
+    assert p.min() == pytest.approx(0.0, abs=1e-3) and p.max() == pytest.approx(1.0, abs=1e-3)
+    from venosus.fetal.outputs import ivc_signal  # the 1D fetal model's forcing is the same
+    from venosus.fetal.case import FetalCase
+
+    c = FetalCase()
+    one_d = ivc_signal(c)(t) / thesis.MMHG
+    assert np.allclose(one_d, c.P0_IVC_mmHg + c.PA_IVC_mmHg * p, atol=1e-9)
     assert p[0] == pytest.approx(p[-1])  # periodic
     phase = t / ivc.PERIOD
     # the deepest nadir at S (x descent), the highest peak at A (atrial contraction)
@@ -55,7 +60,8 @@ def test_bifurcation_ends_presets_impedance_and_ramp():
     assert e["IUV"].forcing(1.0) == pytest.approx(96.7 * thesis.ML_PER_MIN)
     ts = 0.2 + np.linspace(0, ivc.PERIOD, 400, endpoint=False)
     p = np.array([e["DV"].forcing(t) for t in ts]) / thesis.MMHG
-    assert p.mean() == pytest.approx(1.4, abs=1e-3) and p.max() - p.min() == pytest.approx(1.5, abs=0.01)
+    # PW in [0, 1]: P0 = 1.4 mmHg is the minimum, PA = 1.5 mmHg the peak-to-peak amplitude
+    assert p.min() == pytest.approx(1.4, abs=1e-2) and p.max() - p.min() == pytest.approx(1.5, abs=0.01)
     const = ends.bifurcation_ends(dataclasses.replace(ends.EndsConfig(), wave_speed_m_s=2.0), radii, areas)
     assert const["IUV"].zc(0.0, areas["IUV"]) == pytest.approx(1060 * 2.0 / areas["IUV"])
 

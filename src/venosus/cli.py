@@ -26,7 +26,8 @@ PARTS = (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="venosus", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="venosus", description="venosus: biomechanics of fetal veins (Leinan 2012), one command per part")
     parser.add_argument("--version", action="version", version=f"venosus {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, module in PARTS:

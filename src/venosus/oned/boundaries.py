@@ -89,7 +89,7 @@ class CompartmentEnd:
 Boundary = Inflow | Pressure | Reflection | ResistanceEnd | WindkesselEnd | CompartmentEnd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def incoming_increment(kind, side, par, state, g_new, dt, p, q, Z1, Z2, dw_out):
     """The entering Riemann variable's increment for one end (closed forms of Sec. 9.2.6).
 
@@ -119,7 +119,7 @@ def incoming_increment(kind, side, par, state, g_new, dt, p, q, Z1, Z2, dw_out):
     return (p0 - p - R * q + (Z2 - R) * dw_out) / (Z1 + R)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def affine_end(kind, par, state, g_new, dt, qout_old, zc):
     """(p0, R) with p_end = p0 + R q_out at the new time for a resistance, Windkessel or compartment.
 
@@ -144,7 +144,7 @@ def affine_end(kind, par, state, g_new, dt, qout_old, zc):
     return Pc + k * (state[2] + qout_old + g_new), Zc + k
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def commit_state(kind, par, state, g_new, dt, qout_old, qout_new, zc):
     """Advance a boundary's own state once the end's new flow is known."""
     if kind == INFLOW:

@@ -21,7 +21,7 @@ JUNCTION_TOL = 1e-11
 JUNCTION_MAXIT = 40
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve_dense(J, F, n, x):
     """Solve J x = F (n x n) by Gaussian elimination with partial pivoting (J, F overwritten)."""
     for k in range(n):
@@ -51,7 +51,7 @@ def _solve_dense(J, F, n, x):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _residual(m, nodes, signs, laws, par, tab, rho, pn, qn, lk, dw, qs, ps, x, F, J, want_jac):
     """Scaled residual (and Jacobian) of the junction equations at x = [A_0..A_m-1, q_0..q_m-1]."""
     H0 = 0.0
@@ -94,7 +94,7 @@ def _residual(m, nodes, signs, laws, par, tab, rho, pn, qn, lk, dw, qs, ps, x, F
     return norm
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def solve_junction(m, nodes, signs, laws, par, tab, rho, A, q, p, lk, dw, cA, x, work, J):
     """Newton's method for one junction; ``x`` holds the initial guess and returns the solution.
 

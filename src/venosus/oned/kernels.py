@@ -21,7 +21,7 @@ FAST = {"contract", "arcp", "nsz", "afn", "reassoc"}
 # ---------------------------------------------------------------------------------------- wall laws
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _hermite(tab, off, n, x0, h, x):
     s = (x - x0) / h
     if s < 0.0:
@@ -43,7 +43,7 @@ def _hermite(tab, off, n, x0, h, x):
     return val, der
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def pressure(law, par, i, tab, A):
     """Lumen pressure p(A) and dp/dA at node ``i`` (``par[i]`` is the node's encoded row)."""
     if law == LAPLACE:  # p = p_ext + beta (sqrt(A) - sqrt(A0)), Eq. 9.9
@@ -56,7 +56,7 @@ def pressure(law, par, i, tab, A):
     return par[i, 1] + val, der / par[i, 0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def area_from_pressure(law, par, i, tab, p, A_guess):
     """Invert p(A) at node ``i`` by Newton's method; returns -1.0 when it does not converge."""
     if law == LAPLACE:
@@ -78,7 +78,7 @@ def area_from_pressure(law, par, i, tab, p, A_guess):
 # ----------------------------------------------------------------------------------- characteristics
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def characteristics(A, q, dpdA, rho, delta):
     """Eigenvalues lambda1,2 (Eq. 9.15a) and impedances Z1, Z2 (Eq. 9.17) at one node."""
     C = 1.0 / dpdA
@@ -90,7 +90,7 @@ def characteristics(A, q, dpdA, rho, delta):
     return lam1, lam2, 1.0 / (C * lam1), -1.0 / (C * lam2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def outgoing_increment(side, i, nb, dt, dz, A, q, p, Al, ql, dpdAl, rho, delta, fric):
     """Change of the Riemann variable leaving a vessel end over one step (Eqs. 9.43-9.45).
 
@@ -115,13 +115,13 @@ def outgoing_increment(side, i, nb, dt, dz, A, q, p, Al, ql, dpdAl, rho, delta, 
 # ------------------------------------------------------------------------------------------ interior
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def update_pressure(law, par, tab, A, p, dpdA, lo, hi):
     for i in range(lo, hi):
         p[i], dpdA[i] = pressure(law, par, i, tab, A[i])
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def maccormack_interior(law, par, tab, lo, hi, dt, dz, rho, delta, fric,
                         A, q, p, Ah, qh, ph, dpdAh, A1, q1):
     """One MacCormack step (Eqs. 9.36-9.37) on the interior nodes lo+1..hi-2 of one vessel.
@@ -145,7 +145,7 @@ def maccormack_interior(law, par, tab, lo, hi, dt, dz, rho, delta, fric,
                        - dt * fric * qh[i] / Ah[i])
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def first_bad_node(A1, q1, lo, hi):
     """Index of the first node with a non-positive area or a non-finite flow, or -1."""
     bad = False
@@ -158,13 +158,13 @@ def first_bad_node(A1, q1, lo, hi):
     return -1
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def copy_range(dst, src, lo, hi):
     for i in range(lo, hi):
         dst[i] = src[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def accept_vessel(law, par, tab, A, q, p, dpdA, A1, q1, lo, hi, dz, rho, delta):
     """Take the new state of one vessel, update p(A) and return (CFL rate, first bad node or -1).
 
@@ -180,7 +180,7 @@ def accept_vessel(law, par, tab, A, q, p, dpdA, A1, q1, lo, hi, dz, rho, delta):
     return cfl_rate(A, q, dpdA, lo, hi, dz, rho, delta), -1
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def cfl_rate(A, q, dpdA, lo, hi, dz, rho, delta):
     """max over the nodes lo..hi-1 of |lambda| / dz (Eq. 9.15a)."""
     rate = 0.0

@@ -25,7 +25,7 @@ from venosus.oned.signals import CONSTANT, FOURIER, GAUSSIAN
 OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC, INVERSION = 0, 1, 2, 3, 4, 5
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def signal_value(kind, data, off, t):
     """Evaluate an encoded signal (see :mod:`venosus.oned.signals`) at time t."""
     if kind == CONSTANT:
@@ -57,7 +57,7 @@ def signal_value(kind, data, off, t):
     return data[vs + lo] + w * (data[vs + hi] - data[vs + lo])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def conservative_ends(lo, hi, dt, dz, A, q, qh, A1, q1):
     """Replace the MacCormack flux between each end node and its neighbour by the one that closes
     the end half-cell's volume balance with the end's own flow (trapezoidal in time).
@@ -75,7 +75,7 @@ def conservative_ends(lo, hi, dt, dz, A, q, qh, A1, q1):
     A1[hi - 2] -= dt / dz * (f_star - f_half)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stop(info, fval, code, vessel, node, t_at, value, t):
     """Record why the loop stops (status, vessel, node, time, value) and return the last good time."""
     info[0] = code
@@ -86,14 +86,14 @@ def _stop(info, fval, code, vessel, node, t_at, value, t):
     return t
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _end(off, v, side):
     if side == 0:
         return off[v], off[v] + 1
     return off[v + 1] - 1, off[v + 1] - 2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             bc_kind, bc_vessel, bc_side, bc_par, bc_state, bc_sig_kind, bc_sig_off, sig_data, bc_vol,
             j_off, j_vessel, j_side, j_dx, rho, deltas, frics, cfl, dt_fixed, passes, t, t_stop, max_steps,
@@ -260,7 +260,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
     return t
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sample(probe_i, probe_w, p, q, A, out):
     for j in range(len(probe_i)):
         i = probe_i[j]
@@ -270,7 +270,7 @@ def _sample(probe_i, probe_w, p, q, A, out):
         out[3 * j + 2] = (1.0 - w) * A[i] + w * A[i + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def characteristic_impedances(A, q, dpdA, rho, delta, nodes):
     """Z1, Z2 (Eq. 9.17) at the given nodes (for analysis and tests)."""
     out = np.empty((len(nodes), 2))

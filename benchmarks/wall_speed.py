@@ -8,7 +8,6 @@ Targets of the issue: all eight chapter 6 refits < 2 s together, one chapter 7 s
 from __future__ import annotations
 
 import csv
-import math
 import os
 import sys
 import time
@@ -20,9 +19,8 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 
 from venosus.fitting import chapter6, chapter7  # noqa: E402
-from venosus.fitting.data import MMHG, InflationData  # noqa: E402
-from venosus.wall.materials import FiberDispersion, IsoExp  # noqa: E402
-from venosus.wall.tube import TubeGeometry, inflate  # noqa: E402
+from venosus.fitting.synthetic import table61_case, table71_case  # noqa: E402
+from venosus.units import MMHG  # noqa: E402
 
 TABLES = Path(__file__).resolve().parents[1] / ".." / "shared" / "spec" / "tables"
 
@@ -38,13 +36,8 @@ def main(argv: list[str]) -> int:
     rng = np.random.default_rng(0)
     cases = []
     for r in rows("table_6_1_iuv_dv_parameters.csv"):
-        Ri = float(r["Ri_mm"]) * 1e-3
-        g = TubeGeometry.from_ratio(Ri, 7.0 if r["vessel"] == "IUV" else 6.7)
-        m = IsoExp(a1=float(r["a1_Pa"]), a2=float(r["a2_Pa"]), a3=float(r["a3"]))
-        p = np.linspace(12, 0, 13) * MMHG
-        ri = inflate(m, g, 1.0, p).ri + rng.normal(0, 0.005e-3, p.size)
-        ri[-1] = Ri
-        cases.append((r, g, InflationData(p=p, ri=ri)))
+        _, g, d = table61_case(r, rng=rng)
+        cases.append((r, g, d))
     t0 = time.perf_counter()
     fits = [chapter6.fit_direct(d, g) for _, g, d in cases]
     t6 = time.perf_counter() - t0
@@ -61,13 +54,7 @@ def main(argv: list[str]) -> int:
     for r in rows("table_7_1_uvwj_parameters.csv"):
         if r["specimen"] not in specimens:
             continue
-        m = FiberDispersion(c1=float(r["c1_kPa"]) * 1e3, k1=float(r["k1_kPa"]) * 1e3, k2=float(r["k2"]),
-                            alpha=math.radians(float(r["alpha_deg"])))
-        A0, lz = float(r["A0_mm2"]) * 1e-6, float(r["lambda_z"])
-        g = TubeGeometry.from_wall_area(float(r["Ri_mm"]) * 1e-3, A0)
-        p = np.linspace(11, 0, 12) * MMHG
-        s = inflate(m, g, lz, p)
-        d = InflationData(p=p, ri=s.ri + rng.normal(0, 0.005e-3, p.size), Fz=s.Fz + rng.normal(0, 0.2e-3, p.size))
+        _, _, lz, A0, d = table71_case(r, rng=rng)
         t0 = time.perf_counter()
         f = chapter7.fit_direct(d, lz, A0=A0)
         dt = time.perf_counter() - t0

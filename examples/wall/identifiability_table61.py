@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from venosus.fitting.chapter6 import fit_alg1, fit_direct
-from venosus.fitting.data import MMHG, InflationData
-from venosus.wall.materials import IsoExp
-from venosus.wall.tube import TubeGeometry, inflate
+from venosus.fitting.synthetic import table61_case
+from venosus.units import MMHG
+from venosus.wall.tube import inflate
 
 TABLE = Path(__file__).resolve().parents[2] / ".." / "shared" / "spec" / "tables" / "table_6_1_iuv_dv_parameters.csv"
 
@@ -22,13 +22,7 @@ def main() -> None:
         rows = [r for r in csv.DictReader(l for l in fh if not l.startswith("#")) if r["sample"] not in ("mean", "std")]
     rng = np.random.default_rng(0)
     for r in rows:
-        Ri = float(r["Ri_mm"]) * 1e-3
-        g = TubeGeometry.from_ratio(Ri, 7.0 if r["vessel"] == "IUV" else 6.7)
-        m = IsoExp(a1=float(r["a1_Pa"]), a2=float(r["a2_Pa"]), a3=float(r["a3"]))
-        p = np.linspace(12, 0, 13) * MMHG
-        ri = inflate(m, g, 1.0, p).ri + rng.normal(0, 0.005e-3, p.size)
-        ri[-1] = Ri
-        d = InflationData(p=p, ri=ri)
+        m, g, d = table61_case(r, rng=rng)
         f = fit_direct(d, g, n_boot=200, seed=1)
         a = fit_alg1(d, g)
         pf = np.linspace(0.5, 12, 24) * MMHG

@@ -9,7 +9,7 @@ from venosus.fitting.data import MMHG, InflationData
 from venosus.fitting.population import summarize
 from venosus.wall.tube import inflate, tube_state
 
-from .synthetic import NOISE_R, table61_case
+from venosus.fitting.synthetic import NOISE_R, table61_case
 
 
 def _samples(table):

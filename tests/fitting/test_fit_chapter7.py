@@ -11,7 +11,7 @@ from venosus.fitting.data import MMHG, InflationData
 from venosus.fitting.population import summarize
 from venosus.wall.tube import inflate
 
-from .synthetic import NOISE_F, NOISE_R, table71_case
+from venosus.fitting.synthetic import NOISE_F, NOISE_R, table71_case
 
 
 def _row(table, spec):

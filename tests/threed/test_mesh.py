@@ -23,3 +23,45 @@ def test_grid1_with_wall_tags_and_size():
     assert {1, 2, 3, 4, 11, 12, 13, 15} <= set(np.unique(data.facet_tags.values))
     # geometry in metres: the IUV inlet face at x = -35 mm
     assert data.mesh.geometry.x[:, 0].min() == pytest.approx(-35e-3, abs=1e-3)
+
+
+def test_section_areas_downstream_of_the_notch_are_circles():
+    import gmsh
+
+    from venosus.threed import cad
+
+    g = Bifurcation.from_case(6, D_isthmus=1.5)  # case 6: a cone from 1.5 to D_DVout = 1.6 mm
+    gmsh.initialize()
+    try:
+        areas = cad.section_areas(g)
+    finally:
+        gmsh.finalize()
+    # downstream of the notch fillet the cut is the cone's circle
+    secs = g.sections()
+    for name in ("DVin_1", "DVin_2"):
+        s = float(secs[name][0] @ g.dv_direction)
+        assert areas[name] == pytest.approx(np.pi * g.dv_radius(s) ** 2, rel=1e-6)
+    assert g.dv_radius(g.s_in) == pytest.approx(0.75)
+    # the first section, at s_in, is widened by the fillet
+    assert areas["DVin_0"] > 1.05 * areas["DVin_1"]
+
+
+def test_isthmus_calibration_gives_the_sample_volume_diameter():
+    from venosus.threed import cad
+
+    geom, info = mesh.calibrated(MPI.COMM_WORLD, Bifurcation.from_case(1))
+    assert info["converged"] and 1 < info["iterations"] <= 12
+    assert abs(info["residual"]) < 2e-3
+    # the widening cone and the notch make the built isthmus narrower than D_DVin
+    assert 1.3 < geom.D_isthmus < 1.55
+    import gmsh
+
+    gmsh.initialize()
+    try:
+        d_sv = cad.sample_volume_diameter(geom)
+    finally:
+        gmsh.finalize()
+    assert d_sv == pytest.approx(1.6, rel=2e-3)
+    # a set D_isthmus is kept as it is
+    same, none = mesh.calibrated(MPI.COMM_WORLD, geom)
+    assert same is geom and none is None

@@ -37,6 +37,15 @@ def test_krylov_solver_gives_the_direct_answer():
     assert np.allclose(krylov["history"]["h"], direct["history"]["h"], rtol=1e-6)
 
 
+def test_lagged_lu_solver_gives_the_direct_answer():
+    case = pipe.PipeCase(h=0.7e-3)
+    direct = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="direct")
+    lagged = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="lagged")
+    for key in ("dp_Pa", "h"):
+        assert lagged[key] == pytest.approx(direct[key], rel=1e-6), key
+    assert np.allclose(lagged["history"]["h"], direct["history"]["h"], rtol=1e-6)
+
+
 def test_womersley_profile_flow_and_h_with_lumped_outlet():
     case = pipe.PipeCase(h=0.7e-3)
     coarse = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=20, periods=0.5)

@@ -10,10 +10,12 @@ Requires gmsh; imported only by :mod:`venosus.threed.mesh`.
 
 from __future__ import annotations
 
+import math
+
 import gmsh
 import numpy as np
 
-from venosus.errors import InputError
+from venosus.errors import ConvergenceError, InputError
 from venosus.threed.geometry import Bifurcation
 
 _N_BEND_SECTIONS = 7
@@ -44,7 +46,7 @@ def _main_vessel(geom: Bifurcation, H: dict[str, float]) -> list[tuple[int, int]
 def _ductus(geom: Bifurcation, H: dict[str, float]) -> list[tuple[int, int]]:
     occ = gmsh.model.occ
     d, s_in = geom.dv_direction, geom.s_in
-    r_in = geom.D_DVin / 2 + H["DV_isthmus"]
+    r_in = geom.isthmus_diameter / 2 + H["DV_isthmus"]
     r_out = geom.D_DVout / 2 + H["DV_outlet"]
     isthmus = occ.addCylinder(0, 0, 0, *(s_in * d), r_in)
     if abs(r_out - r_in) < 1e-9:  # a straight DV (cases 6 and 8)
@@ -104,3 +106,59 @@ def add_vessel(geom: Bifurcation, grow: bool = False) -> int:
             raise InputError(f"notch fillet of radius {geom.notch_radius} mm failed")
         vol = vols[0]
     return vol
+
+
+def section_areas(geom: Bifurcation, names=("DVin_0", "DVin_1", "DVin_2")) -> dict[str, float]:
+    """Areas (mm^2) of the lumen cut by the section discs of :meth:`Bifurcation.sections`, each the
+    connected piece that contains the section centre (as :class:`venosus.threed.post.SectionSampler`
+    counts it). Works on the solid model in a scratch gmsh model (gmsh must be initialised)."""
+    occ = gmsh.model.occ
+    current = gmsh.model.getCurrent() if gmsh.model.list() else None
+    gmsh.model.add("sections")
+    try:
+        vol = add_vessel(geom)
+        out = {}
+        for name in names:
+            c, nrm, r = geom.sections()[name]
+            e1 = np.cross(nrm, [0.0, 0.0, 1.0])
+            if np.linalg.norm(e1) < 1e-8:
+                e1 = np.cross(nrm, [0.0, 1.0, 0.0])
+            disk = occ.addDisk(*c, r, r, zAxis=list(nrm), xAxis=list(e1 / np.linalg.norm(e1)))
+            pieces, _ = occ.intersect([(2, disk)], [(3, vol)], removeObject=True, removeTool=False)
+            occ.synchronize()
+            faces = [t for d, t in pieces if d == 2]
+            hit = [t for t in faces if gmsh.model.isInside(2, t, list(c))]
+            if len(hit) != 1:
+                raise InputError(f"section {name}: the centre lies in {len(hit)} pieces of the lumen cut")
+            out[name] = occ.getMass(2, hit[0])
+            occ.remove([(2, t) for t in faces], recursive=True)
+        return out
+    finally:
+        gmsh.model.remove()
+        if current is not None:
+            gmsh.model.setCurrent(current)
+
+
+def sample_volume_diameter(geom: Bifurcation) -> float:
+    """Mean equivalent diameter sqrt(4 A / pi) (mm) of the three DV-inlet sections."""
+    return float(np.mean([math.sqrt(4 * a / math.pi) for a in section_areas(geom).values()]))
+
+
+def calibrate_isthmus(geom: Bifurcation, rtol: float = 2e-3, max_iter: int = 12) -> tuple[Bifurcation, dict]:
+    """The geometry with ``D_isthmus`` chosen so that the mean equivalent diameter of the three
+    DV-inlet sections equals ``D_DVin`` (thesis Fig. 8.2 note). Fixed point
+    ``D_iso <- D_iso D_DVin / D_mean(D_iso)`` (the cut diameters scale nearly with the tube's);
+    returns the geometry and ``{"converged", "iterations", "residual", "D_isthmus_mm", "D_sv_mm"}``,
+    and raises :class:`ConvergenceError` if the relative mismatch stays above ``rtol``."""
+    d_iso = geom.isthmus_diameter
+    residual = math.inf
+    for it in range(1, max_iter + 1):
+        trial = geom.replace(D_isthmus=d_iso)
+        d_sv = sample_volume_diameter(trial)
+        residual = d_sv / geom.D_DVin - 1
+        if abs(residual) < rtol:
+            return trial, {"converged": True, "iterations": it, "residual": residual,
+                           "D_isthmus_mm": d_iso, "D_sv_mm": d_sv}
+        d_iso = d_iso / (1 + residual)
+    raise ConvergenceError(f"isthmus calibration: sample-volume diameter off by {residual:.2e} after "
+                           f"{max_iter} iterations (tol {rtol:.0e})", iterations=max_iter, residual=residual)

@@ -3,7 +3,8 @@
 ``run(comm, config, out)`` meshes the Table 8.4 case, couples :class:`~venosus.threed.fluid.NavierStokes`
 to the UV compartment / HeR / IVC blocks of :mod:`venosus.threed.ends` (implicitly, every nonlinear
 iteration), ramps the boundary values from zero over ``t_ramp`` and then runs ``cycles`` cardiac
-cycles of 0.43 s with 5 ms steps. Every step the face flows and pressures and the section quantities
+cycles of 0.43 s with 5 ms steps. The isthmus is first calibrated so that the sample volume's mean
+diameter is ``D_DVin`` (:func:`venosus.threed.mesh.calibrated`) unless ``geometry`` sets ``D_isthmus``. Every step the face flows and pressures and the section quantities
 (:mod:`venosus.threed.post`) are recorded; the last cycle is reduced by :mod:`venosus.threed.report`
 to ``summary.json`` (Table 8.4 column names), figures and history CSV. XDMF fields (velocity and
 pressure on the P2 geometry) are written every ``fields_every`` steps of the last cycle. A step whose
@@ -34,7 +35,7 @@ class CFDConfig:
     cycles: int = 3
     t_ramp: float = 0.2          # s, initialisation phase
     dt: float = 5.0e-3           # s (Sec. 8.2.2)
-    solver: str = "direct"       # or "krylov" (measured slower on grids 1-2, docs/threed.md)
+    solver: str = "lagged"       # GMRES + lagged MUMPS LU; "direct" or "krylov" (docs/threed.md)
     wave_speed_m_s: float | None = None
     geometry: dict = field(default_factory=dict)  # overrides, e.g. {"notch_radius": 0.5}
     fields_every: int = 4        # XDMF output interval (steps) in the last cycle; 0: none
@@ -78,7 +79,7 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     from venosus.threed.post import Section, SectionSampler
 
     t_wall0 = time.perf_counter()
-    geom = Bifurcation.from_case(cfg.case, **cfg.geometry)
+    geom, calibration = mesh_mod.calibrated(comm, Bifurcation.from_case(cfg.case, **cfg.geometry))
     data, facts = mesh_mod.bifurcation_mesh(comm, geom, cfg.grid)
     params = FluidParams(dt=cfg.dt, solver=cfg.solver)
     # backflow stabilisation on all three faces: on Gamma_IUV it acts on the inflow (w.n < 0) and
@@ -174,6 +175,7 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     summary.update({"grid": cfg.grid, "cells": facts["cells"], "quality_min": facts["quality_min"],
                     "dofs": ns.W.dofmap.index_map.size_global, "cycles": cfg.cycles, "t_ramp_s": cfg.t_ramp,
                     "dt_s": cfg.dt, "solver": cfg.solver, "notch_radius_mm": geom.notch_radius,
+                    "D_isthmus_mm": geom.isthmus_diameter, "isthmus_calibration": calibration,
                     "timing": timing, "config": asdict(cfg)})
     if comm.rank == 0:
         report.figures(out, hist, last_start, {k: samplers[k] for k in DV_SECTIONS}, profiles, summary)

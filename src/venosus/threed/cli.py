@@ -36,8 +36,8 @@ def _mesh(args) -> int:
 
     from venosus.threed import mesh
 
-    geom = _geometry(args)
     comm = MPI.COMM_WORLD
+    geom, calibration = mesh.calibrated(comm, _geometry(args))
     data, facts = mesh.bifurcation_mesh(comm, geom, args.grid, wall=args.wall)
     out = pathlib.Path(args.out)
     if comm.rank == 0:
@@ -51,7 +51,11 @@ def _mesh(args) -> int:
         if args.wall:
             total = data.mesh.topology.index_map(3).size_global
             print(f"wall solid: {total - facts['cells']} cells (conforming, cell tag 2)")
-        (out / "mesh.json").write_text(json.dumps({"case": args.case, "grid": args.grid, **facts}, indent=2))
+        print(f"isthmus diameter {geom.isthmus_diameter:.3f} mm (sample-volume mean diameter D_DVin "
+              f"{geom.D_DVin:.3f} mm)")
+        (out / "mesh.json").write_text(json.dumps({"case": args.case, "grid": args.grid, **facts,
+                                                   "D_isthmus_mm": geom.isthmus_diameter,
+                                                   "isthmus_calibration": calibration}, indent=2))
     return 0
 
 
@@ -116,7 +120,7 @@ def register(sub) -> None:
     q.add_argument("--h", type=float, default=0.6, help="mesh size in mm (tube R = 1.5 mm, L = 10 mm)")
     q.add_argument("--steps-per-period", type=int, default=80)
     q.add_argument("--periods", type=float, default=1.0)
-    q.add_argument("--solver", choices=("direct", "krylov"), default="direct")
+    q.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="direct")
     q.add_argument("--out", default="dv_pipe")
     q.set_defaults(func=_pipe)
 
@@ -125,7 +129,9 @@ def register(sub) -> None:
     c.add_argument("--grid", type=int, default=2)
     c.add_argument("--cycles", type=int, default=3, help="cardiac cycles after the ramp (0.43 s each)")
     c.add_argument("--ramp", type=float, default=0.2, help="initialisation ramp (s)")
-    c.add_argument("--solver", choices=("direct", "krylov"), default="direct")
+    c.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="lagged",
+                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (fastest, default); direct: LU every "
+                        "iteration; krylov: FGMRES + Schur field split")
     c.add_argument("--wave-speed", type=float, default=None,
                    help="constant wave speed (m/s) for Zc = rho c / A; default: tube model of Table 8.2")
     c.add_argument("--fields-every", type=int, default=4, help="XDMF output every N steps of the last cycle (0: none)")

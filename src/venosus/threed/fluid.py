@@ -21,8 +21,9 @@ pressure on face i; the face flows are ``Q = Q0 + G (P - P0)`` with ``G_ji = Q_j
 face pressures then solve the 3 x 3 system ``(I - diag(b) G) P = a + diag(b) (Q0 - G P0)`` (a Newton
 step on the interface, exact when ``G`` is current; when ``a, b`` depend on ``P*`` through
 ``Zc(P*)``, their finite-difference derivative, with ``P* ~ P``, joins the Jacobian; the direct solver refreshes ``G`` every
-iteration from its factorisation, the Krylov solver every ``jacobian_every`` steps, which makes it
-an interface quasi-Newton method). A step has converged when the relative velocity update and the
+iteration from its factorisation, the lagged-LU solver with each new factorisation (``y_i`` by one
+back-substitution), the Krylov solver every ``jacobian_every`` steps: the latter two make it an
+interface quasi-Newton method, which changes the path, not the converged answer). A step has converged when the relative velocity update and the
 relative interface residual ``P - (a + b Q)`` are below ``rtol``; otherwise
 :class:`~venosus.errors.ConvergenceError`. Linear solvers: :mod:`venosus.threed.linsolve`.
 """
@@ -52,15 +53,20 @@ class FluidParams:
     rtol: float = 1e-5      # nonlinear tolerance (relative velocity update and interface residual)
     max_iter: int = 40
     quadrature_degree: int = 4
-    solver: str = "direct"  # "direct" (MUMPS) or "krylov" (FGMRES + Schur field split, GAMG)
-    ksp_rtol: float = 1e-8  # Krylov only
-    ksp_max_it: int = 400   # Krylov only
+    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU) or "krylov" (Schur split)
+    ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
+    ksp_max_it: int = 400   # lagged and Krylov
     jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
+    refactor_every: int = 20  # lagged only: steps between factorisations at most
+    lag_max_it: int = 12    # lagged only: refactorise after a solve that needed more GMRES iterations
     newton: bool = True     # Newton linearisation of the convection; False: Picard (Oseen)
 
     def __post_init__(self):
         if self.solver not in linsolve.SOLVERS:
             raise InputError(f"solver {self.solver!r}: expected one of {linsolve.SOLVERS}")
+        for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
+            if getattr(self, name) < 1:
+                raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")
         for name in ("rho", "mu", "dt", "rtol", "ksp_rtol"):
             if not getattr(self, name) > 0:
                 raise InputError(f"fluid parameter {name} must be > 0, got {getattr(self, name)}")
@@ -155,6 +161,11 @@ class NavierStokes:
         self._y = {k: self.b.duplicate() for k in faces}
         self._G = None
         self._steps_since_G = 0
+        self._refactor = True  # lagged LU: factorise at the next iteration
+        # the Dirichlet values are zero (rigid no-slip wall, zero tangential velocity), so the
+        # right-hand side needs no lifting; a moving wall (ALE, FSI) must set this to True
+        self.lifting = False
+        self.factorisations = 0  # lagged LU: factorisations so far (all steps)
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
         self.t = 0.0
@@ -193,7 +204,30 @@ class NavierStokes:
                                   self.params.mu)
             self._schur = None
         self.ksp.solve(rhs, x)
-        self.linear_iterations += linsolve.check(self.ksp, f"t = {self.t:.4f} s: {what} ({self.params.solver})")
+        its = linsolve.check(self.ksp, f"t = {self.t:.4f} s: {what} ({self.params.solver})")
+        self.linear_iterations += its
+        if self.params.solver == "lagged" and its > self.params.lag_max_it:
+            self._refactor = True
+
+    def _factorise(self) -> None:
+        """Lagged LU: factorise the current matrix and take the unit-pressure responses ``y_i``, hence
+        ``G``, from that factorisation (one back-substitution each, no GMRES)."""
+        pc = self.ksp.getPC()
+        pc.setReusePreconditioner(False)
+        pc.setUp()  # (KSP.setUp returns early once set up: it would keep the old factors)
+        pc.setReusePreconditioner(True)
+        rhs = self.b.duplicate()
+        for k in self.faces:
+            self._fvec[k].copy(rhs)
+            rhs.scale(-1.0)
+            petsc.set_bc(rhs, self.bcs)
+            pc.apply(rhs, self._y[k])
+        rhs.destroy()
+        names = list(self.faces)
+        self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
+        self._steps_since_G = 0
+        self._refactor = False
+        self.factorisations += 1
 
     def _refresh_jacobian(self) -> None:
         """Unit-pressure responses y_i and the interface Jacobian G_ji = Q_j(y_i)."""
@@ -213,7 +247,8 @@ class NavierStokes:
         with b.localForm() as loc:
             loc.set(0)
         petsc.assemble_vector(b, self.L)
-        petsc.apply_lifting(b, [self.a], [self.bcs])
+        if self.lifting:
+            petsc.apply_lifting(b, [self.a], [self.bcs])
         b.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
         petsc.set_bc(b, self.bcs)
         self._linear_solve(b, self.w_h.x.petsc_vec, "Navier-Stokes linear solve")
@@ -232,7 +267,7 @@ class NavierStokes:
         if dt is not None:
             self.k_dt.value = dt
         names = list(self.faces)
-        krylov = prm.solver == "krylov"
+        krylov, lagged = prm.solver == "krylov", prm.solver == "lagged"
         # initial guess: linear extrapolation from the last two levels (u^n alone on the first step)
         P = np.array([self.face_pressure[k] for k in names], dtype=float)
         if self._u_nm1 is None:
@@ -243,14 +278,20 @@ class NavierStokes:
         self.linear_iterations = 0
         refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
                    or self.last_iterations > 6)
+        if lagged and (self._G is None or self._steps_since_G >= prm.refactor_every):
+            self._refactor = True
         res_u = res_c = np.inf
         for it in range(1, prm.max_iter + 1):
             self._assemble_matrix()
-            if krylov:
-                self.ksp.getPC().setReusePreconditioner(it > 1)
-            if refresh:
-                self._refresh_jacobian()
-                refresh = not krylov
+            if lagged:
+                if self._refactor:
+                    self._factorise()
+            else:
+                if krylov:
+                    self.ksp.getPC().setReusePreconditioner(it > 1)
+                if refresh:
+                    self._refresh_jacobian()
+                    refresh = not krylov
             u_old = self.u_k.x.petsc_vec.copy()
             for k, val in zip(names, P):
                 self.P[k].value = val

@@ -11,11 +11,16 @@ choice that honours every number the text gives:
 * the ductus venosus (DV) leaves from O along the unit vector
   ``d = (cos a cos b, -sin a cos b, sin b)`` with ``a = alpha0_DV`` (in the bifurcation plane, away
   from the LPV) and ``b = alpha0_IUV`` (out of that plane). For ``a = b = 0`` the DV continues the
-  IUV axis, the LPV curving away from it. The DV is a tube of the isthmus diameter ``D_DVin`` from
-  O to ``s_in``, the first axial position where its whole circle lies outside the IUV lumen, and a
-  diverging cone from ``D_DVin`` at ``s_in`` to ``D_DVout`` at ``s_in + L_DV`` (its outlet,
-  Gamma_DV). The isthmus junction is rounded with the notch (fillet) radius ``notch_radius``
-  (NOTES.md item 8: not given by the thesis; 0 means a sharp edge).
+  IUV axis, the LPV curving away from it. The DV is a tube of the isthmus diameter ``D_isthmus``
+  from O to ``s_in``, the first axial position where its whole circle lies outside the IUV lumen,
+  and a diverging cone from ``D_isthmus`` at ``s_in`` to ``D_DVout`` at ``s_in + L_DV`` (its
+  outlet, Gamma_DV). The isthmus junction is rounded with the notch (fillet) radius
+  ``notch_radius`` (NOTES.md item 8: not given by the thesis; 0 means a sharp edge).
+* ``D_DVin`` is, as in the thesis (Fig. 8.2 note, Sec. 8.2.2), the mean diameter of the three
+  cross-sections over the 2 mm sample volume from ``s_in``; the cone widens and the notch fillet
+  widens the first section, so the tube is built narrower: ``D_isthmus`` (``None``: equal to
+  ``D_DVin``, uncalibrated) is found by :func:`venosus.threed.cad.calibrate_isthmus`, which
+  measures the sections' areas on the solid model (equivalent diameter ``sqrt(4 A / pi)``).
 
 Lengths are in millimetres in this module (gmsh works best at unit scale); the meshes are scaled to
 SI metres when they are read into DOLFINx.
@@ -51,6 +56,7 @@ class Bifurcation:
     alpha0_IUV: float = 0.0
     notch_radius: float = 0.3
     sample_volume: float = 2.0
+    D_isthmus: float | None = None  # built isthmus diameter; None: D_DVin (see calibrate_isthmus)
 
     def __post_init__(self):
         for name in ("D_IUV", "D_LPV", "D_DVin", "D_DVout", "L_IUV", "L_LPV", "L_DV", "R0"):
@@ -62,6 +68,8 @@ class Bifurcation:
             raise InputError("R0 must exceed the vessel radius (the bend would fold onto itself)")
         if self.notch_radius < 0:
             raise InputError("notch_radius must be >= 0")
+        if self.D_isthmus is not None and not 0 < self.D_isthmus < self.D_IUV:
+            raise InputError(f"D_isthmus must be in (0, D_IUV), got {self.D_isthmus}")
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -80,7 +88,7 @@ class Bifurcation:
         bad = sorted(set(kw) - names)
         if bad:
             raise InputError(f"unknown geometry parameter(s) {bad}; known: {sorted(names)}")
-        return cls(**{k: float(v) for k, v in kw.items()})
+        return cls(**{k: (None if v is None else float(v)) for k, v in kw.items()})
 
     def replace(self, **kw) -> "Bifurcation":
         return self.with_values(**{**dataclasses.asdict(self), **kw})
@@ -120,6 +128,11 @@ class Bifurcation:
 
     # -- ductus venosus -----------------------------------------------------------------------
     @property
+    def isthmus_diameter(self) -> float:
+        """Diameter of the built isthmus tube (mm): ``D_isthmus``, or ``D_DVin`` if uncalibrated."""
+        return self.D_DVin if self.D_isthmus is None else self.D_isthmus
+
+    @property
     def dv_direction(self) -> np.ndarray:
         a, b = math.radians(self.alpha0_DV), math.radians(self.alpha0_IUV)
         return np.array([math.cos(a) * math.cos(b), -math.sin(a) * math.cos(b), math.sin(b)])
@@ -138,7 +151,7 @@ class Bifurcation:
         d = self.dv_direction
         e1, e2 = self._dv_frame()
         phi = np.linspace(0, 2 * np.pi, 48, endpoint=False)
-        ring = 0.5 * self.D_DVin * (np.outer(np.cos(phi), e1) + np.outer(np.sin(phi), e2))
+        ring = 0.5 * self.isthmus_diameter * (np.outer(np.cos(phi), e1) + np.outer(np.sin(phi), e2))
         for s in np.arange(0.0, 4 * self.D_IUV + self.R0, 0.2):
             if not self.inside_main(s * d + ring).any():
                 for s_fine in np.arange(max(s - 0.2, 0.0), s + 1e-9, 0.01):
@@ -178,9 +191,9 @@ class Bifurcation:
     def dv_radius(self, s: float) -> float:
         """DV lumen radius at axial position s (mm from O)."""
         f = min(max((s - self.s_in) / self.L_DV, 0.0), 1.0)
-        return 0.5 * (self.D_DVin + (self.D_DVout - self.D_DVin) * f)
+        return 0.5 * (self.isthmus_diameter + (self.D_DVout - self.isthmus_diameter) * f)
 
     def wall_thickness(self) -> dict[str, float]:
         """Initial wall thickness H = D / (D/H) (mm) from the ratios of Sec. 8.2.2."""
         return {"IUV": self.D_IUV / 11, "LPV": self.D_LPV / 11,
-                "DV_isthmus": self.D_DVin / 6, "DV_outlet": self.D_DVout / 18}
+                "DV_isthmus": self.isthmus_diameter / 6, "DV_outlet": self.D_DVout / 18}

@@ -1,9 +1,16 @@
 """Linear solvers for the P2-P1 Navier-Stokes (Oseen/Newton) systems of :mod:`venosus.threed.fluid`.
 
-Two interchangeable choices, both checked for convergence on every solve:
+Three interchangeable choices, all checked for convergence on every solve:
 
-* ``"direct"``: MUMPS LU. Exact and robust, but its cost grows steeply with the grid (see
-  ``shared/notes/3d-stack-probes.md``).
+* ``"direct"``: MUMPS LU of every matrix. Exact and robust, but its cost grows steeply with the grid
+  (see ``shared/notes/3d-stack-probes.md``): on grid 2 (193 k dofs) one factorisation takes 8.6 s
+  against 0.17 s for a back-substitution and 1.4 s for the matrix assembly (one rank).
+* ``"lagged"``: GMRES on the current matrix, preconditioned by a MUMPS factorisation of an earlier
+  one (a lagged LU). The Navier-Stokes matrix of a 5 ms step changes little from one nonlinear
+  iteration, or one time step, to the next (the convective velocity moves slowly against the
+  ``rho/dt`` mass term), so a factorisation kept for many solves makes GMRES converge in a few
+  iterations, each one back-substitution. :class:`~venosus.threed.fluid.NavierStokes` refactorises
+  when a solve needed more than ``lag_max_it`` iterations or after ``refactor_every`` steps.
 * ``"krylov"``: FGMRES right-preconditioned by a Schur-complement field split (lower factorisation):
   the velocity block by block-Jacobi ILU(0) (one block per rank), the Schur complement ``S = -B A^-1 B^T`` by the
   Cahouet-Chabard approximation of unsteady Stokes flow,
@@ -29,7 +36,7 @@ from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
 
-SOLVERS = ("direct", "krylov")
+SOLVERS = ("direct", "lagged", "krylov")
 
 
 def check(ksp: PETSc.KSP, what: str) -> int:
@@ -83,10 +90,14 @@ def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int) -> PETSc.KSP:
     ksp.setOperators(A)
     ksp.setOptionsPrefix("ns_")
     pc = ksp.getPC()
-    if kind == "direct":
-        ksp.setType("preonly")
+    if kind in ("direct", "lagged"):
+        ksp.setType("preonly" if kind == "direct" else "gmres")
         pc.setType("lu")
         pc.setFactorSolverType("mumps")
+        if kind == "lagged":
+            ksp.setTolerances(rtol=rtol, atol=1e-50, max_it=max_it)
+            ksp.setGMRESRestart(50)
+            ksp.setInitialGuessNonzero(True)
     else:
         ksp.setType("fgmres")
         ksp.setTolerances(rtol=rtol, atol=1e-50, max_it=max_it)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from venosus.errors import InputError
+from venosus.errors import ConvergenceError, InputError
 from venosus.threed.geometry import Bifurcation
 
 TAGS = {"IUV": 1, "DV": 2, "LPV": 3, "wall": 4}
@@ -222,6 +222,32 @@ def to_dolfinx(comm):
     data = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=3)
     data.mesh.geometry.x[:] *= MM
     return data
+
+
+def calibrated(comm, geom: Bifurcation) -> tuple[Bifurcation, dict | None]:
+    """``geom`` with its isthmus diameter calibrated so that the DV-inlet sample volume has the mean
+    diameter ``D_DVin`` (:func:`venosus.threed.cad.calibrate_isthmus`, on rank 0); unchanged, with
+    ``None``, when ``D_isthmus`` is already set. A failure raises on every rank."""
+    import gmsh
+
+    from venosus.threed import cad
+
+    if geom.D_isthmus is not None:
+        return geom, None
+    result = None
+    if comm.rank == 0:
+        gmsh.initialize(interruptible=False)
+        gmsh.option.setNumber("General.Terminal", 0)
+        try:
+            result = cad.calibrate_isthmus(geom)
+        except (InputError, ConvergenceError) as err:
+            result = err
+        finally:
+            gmsh.finalize()
+    result = comm.bcast(result, root=0)
+    if isinstance(result, Exception):
+        raise result
+    return result
 
 
 def bifurcation_mesh(comm, geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2,

@@ -44,7 +44,7 @@ def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict
         Q, A, vmax = arr(f"{name}_Q"), arr(f"{name}_A"), arr(f"{name}_Vmax")
         sec[name] = {"h": post.averaged_h(t, Q, A, vmax, T), "Vmax": post.cycle_mean(t, vmax, T),
                      "Vmean": post.cycle_mean(t, Q / A, T), "PIV": post.piv(t, vmax, T),
-                     "Q_ml_min": post.cycle_mean(t, Q, T) * 6e7}
+                     "Q_ml_min": post.cycle_mean(t, Q, T) * 6e7, "A_mm2": float(np.mean(A)) * 1e6}
     q_dv = post.cycle_mean(t, arr("Q_DV_ml_min"), T)
     q_iuv = -post.cycle_mean(t, arr("Q_IUV_ml_min"), T)
     q_lpv = post.cycle_mean(t, arr("Q_LPV_ml_min"), T)
@@ -66,6 +66,7 @@ def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict
         "mass_balance_rel": (q_iuv - q_dv - q_lpv) / q_iuv,
         "P_IUV_mmHg": post.cycle_mean(t, arr("P_IUV_mmHg"), T), "P_DV_mmHg": post.cycle_mean(t, arr("P_DV_mmHg"), T),
         "P_LPV_mmHg": post.cycle_mean(t, arr("P_LPV_mmHg"), T),
+        "D_DVin_sections_mm": float(np.mean([np.sqrt(4 * sec[s]["A_mm2"] / np.pi) for s in DVIN])),
         "sections": sec, "period_s": period, "window_s": [float(t[0]), float(t[-1])],
         "max_nonlinear_iterations": int(max(hist["iterations"])),
         "thesis_CFD": CFD_REFERENCE.get(case),

@@ -7,7 +7,7 @@ steps of the first cycle, stated as such in the output; the full-run timing of `
 (``timing`` in its summary.json) is the direct measurement. Meshing and form compilation are
 excluded (``setup_s`` is reported separately).
 
-    .venv/bin/python benchmarks/threed_speed.py --grids 1 2 --ranks 1 2 --solvers direct krylov --steps 12
+    .venv/bin/python benchmarks/threed_speed.py --grids 1 2 --ranks 1 2 --solvers lagged direct --steps 12
 
 Results go to ``benchmarks/results/threed_speed.json`` and a Markdown table on stdout.
 """
@@ -56,7 +56,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grids", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--solvers", nargs="+", default=["direct", "krylov"])
+    ap.add_argument("--solvers", nargs="+", default=["lagged", "direct"], choices=("lagged", "direct", "krylov"))
     ap.add_argument("--ramp", type=float, default=0.05)
     ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--timeout", type=float, default=3600)

@@ -44,6 +44,8 @@ def test_lagged_lu_solver_gives_the_direct_answer():
     for key in ("dp_Pa", "h"):
         assert lagged[key] == pytest.approx(direct[key], rel=1e-6), key
     assert np.allclose(lagged["history"]["h"], direct["history"]["h"], rtol=1e-6)
+    # the factorisation is kept across steps (the point of the lagged solver)
+    assert 1 <= lagged["factorisations"] < lagged["steps"] and direct["factorisations"] == 0
 
 
 def test_womersley_profile_flow_and_h_with_lumped_outlet():

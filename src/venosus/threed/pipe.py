@@ -196,6 +196,7 @@ def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80,
     ue_r = womersley_profile(case, r[inside], t[-1])
     return {"case": "womersley", "cells": data.mesh.topology.index_map(3).size_global, "alpha": float(case.alpha),
             "solver": solver, "err_profile": float(np.max(np.abs(un[inside] - ue_r)) / ue[-1]),
+            "steps": len(t), "factorisations": ns.factorisations,
             "steps_per_period": steps_per_period, "h": float(np.mean(h)), "h_exact": float(np.mean(he)),
             "dp_Pa": float(np.max(dp) - np.min(dp)), "dp_exact_Pa": float(np.max(dpe) - np.min(dpe)),
             "err_h": float(np.max(np.abs(h - he)) / np.mean(he)),

@@ -1,0 +1,120 @@
+"""The rigid-wall CFD runs of thesis chapter 8 and their tables: cases 1, 6, 9 next to Table 8.4's CFD
+rows, a grid-sensitivity table like Table 8.5 (case 2) and the notch-radius sensitivity (NOTES item 8).
+
+Every run is ``mpirun -n RANKS venosus dv cfd --case N --grid G --cycles K --set notch_radius=R``
+into ``OUT/case{N}_grid{G}_notch{R}_cycles{K}/``; a run whose ``summary.json`` exists is not
+repeated, so the script can be stopped and restarted. Tables go to stdout and ``OUT/tables.md``.
+
+    .venv/bin/python examples/threed/cfd_tables.py --out cfd_runs --only cases notch grids
+
+Sets (``--only``): ``cases`` (1, 6, 9 on ``--grid``), ``notch`` (case 2, notch radius 0.15 / 0.3 /
+0.6 / 1.0 mm on ``--grid``), ``grids`` (case 2 on grids ``--grids``; grids above 2 run
+``--fine-cycles`` cycles to save time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import subprocess
+import sys
+import time
+
+BIN = pathlib.Path(sys.executable).parent
+THESIS_CFD = {1: {"h_DVin": 0.70, "Qsplit_DV_IUV": 0.54, "PIV_DVin": 0.24},
+              6: {"h_DVin": 0.64, "Qsplit_DV_IUV": 0.32},
+              9: {"h_DVin": 0.68, "Qsplit_DV_IUV": 0.61}}
+TABLE_8_5 = {1: (4392, 0.663, 0.743, 0.375, 0.537), 2: (28304, 0.644, 0.701, 0.357, 0.525),
+             3: (139278, 0.631, 0.690, 0.337, 0.509), 4: (320536, 0.632, 0.688, 0.338, 0.507)}
+
+
+def run(out: pathlib.Path, case: int, grid: int, notch: float, cycles: int, ranks: int) -> dict | None:
+    d = out / f"case{case}_grid{grid}_notch{notch:g}_cycles{cycles}"
+    if (d / "summary.json").exists():
+        return json.loads((d / "summary.json").read_text())
+    cmd = [str(BIN / "mpirun"), "-n", str(ranks), str(BIN / "venosus"), "dv", "cfd", "--case", str(case),
+           "--grid", str(grid), "--cycles", str(cycles), "--fields-every", "0",
+           "--set", f"notch_radius={notch:g}", "--out", str(d)]
+    print(f"running {' '.join(cmd[3:])}", flush=True)
+    t0 = time.perf_counter()
+    d.mkdir(parents=True, exist_ok=True)
+    with open(d / "run.log", "w") as log:
+        p = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT)
+    if p.returncode != 0:
+        print(f"  failed (exit {p.returncode}); see {d / 'run.log'}", flush=True)
+        return None
+    print(f"  done in {time.perf_counter() - t0:.0f} s", flush=True)
+    return json.loads((d / "summary.json").read_text())
+
+
+def _f(x, fmt="{:.3f}"):
+    return "—" if x is None else fmt.format(x)
+
+
+def cases_table(rows: dict[int, dict]) -> list[str]:
+    lines = ["| case | grid | h_DVin | thesis CFD | Q_DV/Q_IUV | thesis CFD | PIV_DVin | thesis CFD | h_DVout | h_LPV | "
+             "h_IUV | Vmax_DVin (cm/s) | D_isthmus (mm) | s/cycle |",
+             "|" + "---|" * 14]
+    for case, s in rows.items():
+        ref = THESIS_CFD[case]
+        t = s["timing"]
+        lines.append(f"| {case} | {s['grid']} | {_f(s['h_DVin'])} | {_f(ref['h_DVin'], '{:.2f}')} | "
+                     f"{_f(s['Qsplit_DV_IUV'])} | {_f(ref['Qsplit_DV_IUV'], '{:.2f}')} | {_f(s['PIV_DVin'], '{:.2f}')} | "
+                     f"{_f(ref.get('PIV_DVin'), '{:.2f}')} | {_f(s['h_DVout'])} | {_f(s['h_LPV'])} | {_f(s['h_IUV'])} | "
+                     f"{_f(s['Vmax_DVin_cm_s'], '{:.0f}')} | {_f(s['D_isthmus_mm'])} | "
+                     f"{t['seconds_per_cycle']:.0f} |")
+    return lines
+
+
+def grids_table(rows: dict[int, dict]) -> list[str]:
+    lines = ["| grid | cells | dofs | cycles | h_LPV | h_DVin | h_DVout | h_IUV | Q_DV/Q_IUV | Table 8.5 (cells; h_LPV, "
+             "h_DVin, h_DVout, h_IUV) |", "|" + "---|" * 10]
+    for g, s in rows.items():
+        ref = TABLE_8_5[g]
+        lines.append(f"| {g} | {s['cells']} | {s['dofs']} | {s['cycles']} | {_f(s['h_LPV'])} | {_f(s['h_DVin'])} | "
+                     f"{_f(s['h_DVout'])} | {_f(s['h_IUV'])} | {_f(s['Qsplit_DV_IUV'])} | "
+                     f"{ref[0]}; {ref[1]}, {ref[2]}, {ref[3]}, {ref[4]} |")
+    return lines
+
+
+def notch_table(rows: dict[float, dict]) -> list[str]:
+    lines = ["| notch radius (mm) | D_isthmus (mm) | h_DVin | Vmax_DVin (cm/s) | Q_DV/Q_IUV | PIV_DVin |",
+             "|" + "---|" * 6]
+    for r, s in rows.items():
+        lines.append(f"| {r:g} | {_f(s['D_isthmus_mm'])} | {_f(s['h_DVin'])} | {_f(s['Vmax_DVin_cm_s'], '{:.1f}')} | "
+                     f"{_f(s['Qsplit_DV_IUV'])} | {_f(s['PIV_DVin'], '{:.2f}')} |")
+    return lines
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="cfd_runs")
+    ap.add_argument("--only", nargs="+", choices=("cases", "notch", "grids"), default=["cases", "notch", "grids"])
+    ap.add_argument("--grid", type=int, default=1, help="grid of the case and notch sets")
+    ap.add_argument("--grids", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--cycles", type=int, default=3)
+    ap.add_argument("--fine-cycles", type=int, default=1, help="cycles on grids above 2")
+    ap.add_argument("--ranks", type=int, default=2)
+    args = ap.parse_args(argv)
+    out = pathlib.Path(args.out)
+    text = []
+    if "cases" in args.only:
+        rows = {c: run(out, c, args.grid, 0.3, args.cycles, args.ranks) for c in (1, 6, 9)}
+        text += ["## Cases 1, 6, 9 (rigid CFD) against Table 8.4", ""]
+        text += cases_table({c: s for c, s in rows.items() if s}) + [""]
+    if "notch" in args.only:
+        rows = {r: run(out, 2, args.grid, r, args.cycles, args.ranks) for r in (0.15, 0.3, 0.6, 1.0)}
+        text += [f"## Notch-radius sensitivity (case 2, grid {args.grid})", ""]
+        text += notch_table({r: s for r, s in rows.items() if s}) + [""]
+    if "grids" in args.only:
+        rows = {g: run(out, 2, g, 0.3, args.cycles if g <= 2 else args.fine_cycles, args.ranks) for g in args.grids}
+        text += ["## Grid sensitivity (case 2) like Table 8.5", ""]
+        text += grids_table({g: s for g, s in rows.items() if s}) + [""]
+    print("\n".join(text))
+    (out / "tables.md").write_text("\n".join(text) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

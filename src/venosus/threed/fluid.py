@@ -30,6 +30,7 @@ relative interface residual ``P - (a + b Q)`` are below ``rtol``; otherwise
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -57,8 +58,8 @@ class FluidParams:
     ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
     ksp_max_it: int = 400   # lagged and Krylov
     jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
-    refactor_every: int = 20  # lagged only: steps between factorisations at most
-    lag_max_it: int = 12    # lagged only: refactorise after a solve that needed more GMRES iterations
+    refactor_every: int = 50  # lagged only: steps between factorisations at most
+    lag_max_it: int = 40    # lagged only: refactorise after a solve that needed more GMRES iterations
     newton: bool = True     # Newton linearisation of the convection; False: Picard (Oseen)
 
     def __post_init__(self):
@@ -166,6 +167,7 @@ class NavierStokes:
         # right-hand side needs no lifting; a moving wall (ALE, FSI) must set this to True
         self.lifting = False
         self.factorisations = 0  # lagged LU: factorisations so far (all steps)
+        self._t_factor = self._lag_cost = 0.0  # lagged LU: time of the last factorisation, lag cost since
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
         self.t = 0.0
@@ -203,19 +205,29 @@ class NavierStokes:
             linsolve.attach_schur(self.ksp, self.W, *self._schur, lambda: self.params.rho / self.k_dt.value,
                                   self.params.mu)
             self._schur = None
+        t0 = time.perf_counter()
         self.ksp.solve(rhs, x)
         its = linsolve.check(self.ksp, f"t = {self.t:.4f} s: {what} ({self.params.solver})")
         self.linear_iterations += its
-        if self.params.solver == "lagged" and its > self.params.lag_max_it:
-            self._refactor = True
+        if self.params.solver == "lagged":
+            # refactorise once the iterations the lag costs (beyond the one an exact factorisation
+            # needs) have taken as long as a factorisation; the time is the slowest rank's, so
+            # every rank decides alike
+            t_solve = self.mesh.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
+            self._lag_cost += t_solve * max(its - 1, 0) / max(its, 1)
+            if its > self.params.lag_max_it or self._lag_cost > self._t_factor:
+                self._refactor = True
 
     def _factorise(self) -> None:
         """Lagged LU: factorise the current matrix and take the unit-pressure responses ``y_i``, hence
         ``G``, from that factorisation (one back-substitution each, no GMRES)."""
         pc = self.ksp.getPC()
+        t0 = time.perf_counter()
         pc.setReusePreconditioner(False)
         pc.setUp()  # (KSP.setUp returns early once set up: it would keep the old factors)
         pc.setReusePreconditioner(True)
+        self._t_factor = self.mesh.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
+        self._lag_cost = 0.0
         rhs = self.b.duplicate()
         for k in self.faces:
             self._fvec[k].copy(rhs)

@@ -10,7 +10,10 @@ Three interchangeable choices, all checked for convergence on every solve:
   iteration, or one time step, to the next (the convective velocity moves slowly against the
   ``rho/dt`` mass term), so a factorisation kept for many solves makes GMRES converge in a few
   iterations, each one back-substitution. :class:`~venosus.threed.fluid.NavierStokes` refactorises
-  when a solve needed more than ``lag_max_it`` iterations or after ``refactor_every`` steps.
+  when the time of the GMRES iterations the lag has cost since the last factorisation (all but one
+  per solve) exceeds the time of that factorisation (measured, slowest rank), or a solve needed
+  more than ``lag_max_it`` iterations, or after ``refactor_every`` steps. So a fine grid, where a
+  factorisation is expensive against a back-substitution, keeps its factors longer.
 * ``"krylov"``: FGMRES right-preconditioned by a Schur-complement field split (lower factorisation):
   the velocity block by block-Jacobi ILU(0) (one block per rank), the Schur complement ``S = -B A^-1 B^T`` by the
   Cahouet-Chabard approximation of unsteady Stokes flow,

@@ -26,26 +26,24 @@ def test_poiseuille_with_resistance_outlet_converges():
     assert fine["err_h"] < coarse["err_h"]
 
 
-def test_krylov_solver_gives_the_direct_answer():
+@pytest.fixture(scope="module")
+def direct_womersley():
+    return pipe.run_womersley(MPI.COMM_WORLD, pipe.PipeCase(h=0.7e-3), steps_per_period=40, periods=0.1,
+                              solver="direct")
+
+
+@pytest.mark.parametrize("solver", ["krylov", "lagged"])
+def test_iterative_solvers_give_the_direct_answer(direct_womersley, solver):
     # time-accurate steps (the regime of the bifurcation runs; the Krylov preconditioner is built
     # for the mass-dominated velocity block, not for the dt = 1 s steady march)
-    case = pipe.PipeCase(h=0.7e-3)
-    direct = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="direct")
-    krylov = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="krylov")
+    direct = direct_womersley
+    other = pipe.run_womersley(MPI.COMM_WORLD, pipe.PipeCase(h=0.7e-3), steps_per_period=40, periods=0.1,
+                               solver=solver)
     for key in ("dp_Pa", "h"):
-        assert krylov[key] == pytest.approx(direct[key], rel=1e-6), key
-    assert np.allclose(krylov["history"]["h"], direct["history"]["h"], rtol=1e-6)
-
-
-def test_lagged_lu_solver_gives_the_direct_answer():
-    case = pipe.PipeCase(h=0.7e-3)
-    direct = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="direct")
-    lagged = pipe.run_womersley(MPI.COMM_WORLD, case, steps_per_period=40, periods=0.1, solver="lagged")
-    for key in ("dp_Pa", "h"):
-        assert lagged[key] == pytest.approx(direct[key], rel=1e-6), key
-    assert np.allclose(lagged["history"]["h"], direct["history"]["h"], rtol=1e-6)
-    # the factorisation is kept across steps (the point of the lagged solver)
-    assert 1 <= lagged["factorisations"] < lagged["steps"] and direct["factorisations"] == 0
+        assert other[key] == pytest.approx(direct[key], rel=1e-6), key
+    assert np.allclose(other["history"]["h"], direct["history"]["h"], rtol=1e-6)
+    if solver == "lagged":  # the factorisation is kept across steps (the point of the lagged solver)
+        assert 1 <= other["factorisations"] < other["steps"] and direct["factorisations"] == 0
 
 
 def test_womersley_profile_flow_and_h_with_lumped_outlet():

@@ -19,7 +19,7 @@ CSV = pathlib.Path(__file__).resolve().parents[3] / "shared/spec/tables/table_8_
 
 @pytest.mark.slow
 def test_case1_grid1_one_cycle(tmp_path):
-    cfg = cfd.CFDConfig(case=1, grid=1, cycles=1, t_ramp=0.2, solver="direct", fields_every=43)
+    cfg = cfd.CFDConfig(case=1, grid=1, cycles=1, t_ramp=0.2, fields_every=43)  # lagged-LU solver
     res = cfd.run(MPI.COMM_WORLD, cfg, tmp_path, log=lambda m: None)
     on_disk = json.loads((tmp_path / "summary.json").read_text())
     if CSV.exists():
@@ -32,5 +32,8 @@ def test_case1_grid1_one_cycle(tmp_path):
     assert 0.2 < res["Qsplit_DV_IUV"] < 0.9
     assert 0.3 < res["h_DVin"] <= 1.0 and 0.3 < res["h_IUV"] < 0.8
     assert res["PIV_DVin"] > 0
+    # the calibrated isthmus gives the sample volume the mean diameter D_DVin, measured on the mesh
+    assert res["isthmus_calibration"]["converged"] and res["D_isthmus_mm"] < 1.6
+    assert res["extra"]["D_DVin_sections_mm"] == pytest.approx(1.6, rel=0.02)
     for name in ("velocity_profiles.png", "histories.png", "history.csv", "fields.xdmf"):
         assert (tmp_path / name).exists(), name

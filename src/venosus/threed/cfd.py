@@ -168,7 +168,8 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
               "seconds_per_step_after_ramp": float(np.mean(after_ramp)),
               "seconds_per_cycle_after_ramp": float(np.mean(after_ramp)) * n_cycle,
               "mean_nonlinear_iterations_after_ramp": float(np.mean(hist["iterations"][n_ramp:] or hist["iterations"])),
-              "dofs": ns.W.dofmap.index_map.size_global, "cells": facts["cells"], "halved_steps": retries}
+              "dofs": ns.W.dofmap.index_map.size_global, "cells": facts["cells"], "halved_steps": retries,
+              "factorisations": ns.factorisations, "linear_iterations": int(np.sum(hist["linear_iterations"]))}
     if truncated:
         return {"timing": timing, "truncated": True}
     summary = report.summary(cfg.case, geom, hist, last_start, ecfg.period)

@@ -8,7 +8,7 @@ repeated, so the script can be stopped and restarted. Tables go to stdout and ``
     .venv/bin/python examples/threed/cfd_tables.py --out cfd_runs --only cases notch grids
 
 Sets (``--only``): ``cases`` (1, 6, 9 on ``--grid``), ``notch`` (case 2, notch radius 0.15 / 0.3 /
-0.6 / 1.0 mm on ``--grid``), ``grids`` (case 2 on grids ``--grids``; grids above 2 run
+0.6 / 1.0 / 1.5 / 2.0 mm on ``--grid``), ``grids`` (case 2 on grids ``--grids``; grids above 2 run
 ``--fine-cycles`` cycles to save time).
 """
 
@@ -104,7 +104,7 @@ def main(argv=None) -> int:
         text += ["## Cases 1, 6, 9 (rigid CFD) against Table 8.4", ""]
         text += cases_table({c: s for c, s in rows.items() if s}) + [""]
     if "notch" in args.only:
-        rows = {r: run(out, 2, args.grid, r, args.cycles, args.ranks) for r in (0.15, 0.3, 0.6, 1.0)}
+        rows = {r: run(out, 2, args.grid, r, args.cycles, args.ranks) for r in (0.15, 0.3, 0.6, 1.0, 1.5, 2.0)}
         text += [f"## Notch-radius sensitivity (case 2, grid {args.grid})", ""]
         text += notch_table({r: s for r, s in rows.items() if s}) + [""]
     if "grids" in args.only:

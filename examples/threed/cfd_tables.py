@@ -21,10 +21,9 @@ import subprocess
 import sys
 import time
 
+from venosus.threed.cases import CFD_REFERENCE
+
 BIN = pathlib.Path(sys.executable).parent
-THESIS_CFD = {1: {"h_DVin": 0.70, "Qsplit_DV_IUV": 0.54, "PIV_DVin": 0.24},
-              6: {"h_DVin": 0.64, "Qsplit_DV_IUV": 0.32},
-              9: {"h_DVin": 0.68, "Qsplit_DV_IUV": 0.61}}
 TABLE_8_5 = {1: (4392, 0.663, 0.743, 0.375, 0.537), 2: (28304, 0.644, 0.701, 0.357, 0.525),
              3: (139278, 0.631, 0.690, 0.337, 0.509), 4: (320536, 0.632, 0.688, 0.338, 0.507)}
 
@@ -53,17 +52,17 @@ def _f(x, fmt="{:.3f}"):
 
 
 def cases_table(rows: dict[int, dict]) -> list[str]:
-    lines = ["| case | grid | h_DVin | thesis CFD | Q_DV/Q_IUV | thesis CFD | PIV_DVin | thesis CFD | h_DVout | h_LPV | "
-             "h_IUV | Vmax_DVin (cm/s) | D_isthmus (mm) | s/cycle |",
-             "|" + "---|" * 14]
+    """Each quantity as ``this run (thesis CFD)``, the thesis' values from Table 8.4's CFD rows."""
+    keys = [("h_DVin", "{:.3f}"), ("Qsplit_DV_IUV", "{:.3f}"), ("PIV_DVin", "{:.2f}"), ("PIV_DVout", "{:.2f}"),
+            ("h_DVout", "{:.3f}"), ("h_LPV", "{:.3f}"), ("h_IUV", "{:.3f}")]
+    lines = ["| case | grid | " + " | ".join(k for k, _ in keys) + " | Vmax_DVin (cm/s) | D_isthmus (mm) | s/cycle |",
+             "|" + "---|" * (len(keys) + 5)]
     for case, s in rows.items():
-        ref = THESIS_CFD[case]
-        t = s["timing"]
-        lines.append(f"| {case} | {s['grid']} | {_f(s['h_DVin'])} | {_f(ref['h_DVin'], '{:.2f}')} | "
-                     f"{_f(s['Qsplit_DV_IUV'])} | {_f(ref['Qsplit_DV_IUV'], '{:.2f}')} | {_f(s['PIV_DVin'], '{:.2f}')} | "
-                     f"{_f(ref.get('PIV_DVin'), '{:.2f}')} | {_f(s['h_DVout'])} | {_f(s['h_LPV'])} | {_f(s['h_IUV'])} | "
-                     f"{_f(s['Vmax_DVin_cm_s'], '{:.0f}')} | {_f(s['D_isthmus_mm'])} | "
-                     f"{t['seconds_per_cycle']:.0f} |")
+        ref = CFD_REFERENCE[case]
+        cells = [f"{_f(s[k], fmt)} ({ref[k]:.2f})" for k, fmt in keys]
+        lines.append(f"| {case} | {s['grid']} | " + " | ".join(cells) +
+                     f" | {_f(s['Vmax_DVin_cm_s'], '{:.0f}')} | {_f(s['D_isthmus_mm'])} | "
+                     f"{s['timing']['seconds_per_cycle']:.0f} |")
     return lines
 
 

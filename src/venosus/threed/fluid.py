@@ -166,13 +166,17 @@ class NavierStokes:
         # the Dirichlet values are zero (rigid no-slip wall, zero tangential velocity), so the
         # right-hand side needs no lifting; a moving wall (ALE, FSI) must set this to True
         self.lifting = False
-        self.factorisations = 0  # lagged LU: factorisations so far (all steps)
-        self._t_factor = self._lag_cost = 0.0  # lagged LU: time of the last factorisation, lag cost since
+        self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver == "lagged" else None
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
         self.t = 0.0
         self.last_iterations = 0
         self.linear_iterations = 0  # Krylov iterations of the last step (all solves)
+
+    @property
+    def factorisations(self) -> int:
+        """Factorisations of the lagged-LU solver so far (0 for the other solvers)."""
+        return 0 if self._lag is None else self._lag.count
 
     # -- face quantities (Eq. 8.18) ------------------------------------------------------------
     def _assemble(self, form) -> float:
@@ -209,25 +213,13 @@ class NavierStokes:
         self.ksp.solve(rhs, x)
         its = linsolve.check(self.ksp, f"t = {self.t:.4f} s: {what} ({self.params.solver})")
         self.linear_iterations += its
-        if self.params.solver == "lagged":
-            # refactorise once the iterations the lag costs (beyond the one an exact factorisation
-            # needs) have taken as long as a factorisation; the time is the slowest rank's, so
-            # every rank decides alike
-            t_solve = self.mesh.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
-            self._lag_cost += t_solve * max(its - 1, 0) / max(its, 1)
-            if its > self.params.lag_max_it or self._lag_cost > self._t_factor:
-                self._refactor = True
+        if self._lag is not None and self._lag.solved(its, time.perf_counter() - t0):
+            self._refactor = True
 
     def _factorise(self) -> None:
         """Lagged LU: factorise the current matrix and take the unit-pressure responses ``y_i``, hence
         ``G``, from that factorisation (one back-substitution each, no GMRES)."""
-        pc = self.ksp.getPC()
-        t0 = time.perf_counter()
-        pc.setReusePreconditioner(False)
-        pc.setUp()  # (KSP.setUp returns early once set up: it would keep the old factors)
-        pc.setReusePreconditioner(True)
-        self._t_factor = self.mesh.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
-        self._lag_cost = 0.0
+        pc = self._lag.factorise()
         rhs = self.b.duplicate()
         for k in self.faces:
             self._fvec[k].copy(rhs)
@@ -239,7 +231,6 @@ class NavierStokes:
         self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
         self._steps_since_G = 0
         self._refactor = False
-        self.factorisations += 1
 
     def _refresh_jacobian(self) -> None:
         """Unit-pressure responses y_i and the interface Jacobian G_ji = Q_j(y_i)."""

@@ -34,7 +34,10 @@ The options prefix is ``ns_``: any PETSc option can be overridden (``-ns_ksp_rto
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
@@ -49,6 +52,38 @@ def check(ksp: PETSc.KSP, what: str) -> int:
         raise ConvergenceError(f"{what}: linear solver failed (KSP reason {reason})",
                                iterations=ksp.getIterationNumber(), residual=ksp.getResidualNorm())
     return ksp.getIterationNumber()
+
+
+class LaggedLU:
+    """When to refactorise a lagged LU (the ``"lagged"`` solver). Times are the slowest rank's
+    (``comm.allreduce``), so every rank takes the same decision.
+
+    ``factorise()`` refactorises the KSP's current operator and starts a new lag; ``solved(its, t)``
+    books one GMRES solve and says whether the next iteration should refactorise: once the
+    iterations the lag has cost (all but the one an exact factorisation needs) have taken longer
+    than the factorisation, or a solve needed more than ``max_it`` iterations."""
+
+    def __init__(self, ksp: PETSc.KSP, comm, max_it: int):
+        self.ksp, self.comm, self.max_it = ksp, comm, max_it
+        self.t_factor = self.cost = 0.0
+        self.count = 0
+
+    def _slowest(self, seconds: float) -> float:
+        return self.comm.allreduce(seconds, op=MPI.MAX)
+
+    def factorise(self) -> PETSc.PC:
+        pc = self.ksp.getPC()
+        t0 = time.perf_counter()
+        pc.setReusePreconditioner(False)
+        pc.setUp()  # (KSP.setUp returns early once set up: it would keep the old factors)
+        pc.setReusePreconditioner(True)
+        self.t_factor, self.cost = self._slowest(time.perf_counter() - t0), 0.0
+        self.count += 1
+        return pc
+
+    def solved(self, its: int, seconds: float) -> bool:
+        self.cost += self._slowest(seconds) * max(its - 1, 0) / max(its, 1)
+        return its > self.max_it or self.cost > self.t_factor
 
 
 def _owned_is(W, sub: int, comm) -> PETSc.IS:

@@ -220,28 +220,23 @@ class NavierStokes:
         """Lagged LU: factorise the current matrix and take the unit-pressure responses ``y_i``, hence
         ``G``, from that factorisation (one back-substitution each, no GMRES)."""
         pc = self._lag.factorise()
+        self._unit_responses(lambda k, rhs, y: pc.apply(rhs, y))
+        self._refactor = False
+
+    def _refresh_jacobian(self) -> None:
+        """Unit-pressure responses y_i by full linear solves, and the interface Jacobian."""
+        self._unit_responses(lambda k, rhs, y: self._linear_solve(rhs, y, f"unit-pressure response of face {k}"))
+
+    def _unit_responses(self, solve) -> None:
+        """``y_i = solve(-f_i)`` for a unit pressure on each face i, then ``G_ji = Q_j(y_i)``."""
         rhs = self.b.duplicate()
         for k in self.faces:
             self._fvec[k].copy(rhs)
             rhs.scale(-1.0)
             petsc.set_bc(rhs, self.bcs)
-            pc.apply(rhs, self._y[k])
+            solve(k, rhs, self._y[k])
         rhs.destroy()
         names = list(self.faces)
-        self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
-        self._steps_since_G = 0
-        self._refactor = False
-
-    def _refresh_jacobian(self) -> None:
-        """Unit-pressure responses y_i and the interface Jacobian G_ji = Q_j(y_i)."""
-        names = list(self.faces)
-        rhs = self.b.duplicate()
-        for k in names:
-            self._fvec[k].copy(rhs)
-            rhs.scale(-1.0)
-            petsc.set_bc(rhs, self.bcs)
-            self._linear_solve(rhs, self._y[k], f"unit-pressure response of face {k}")
-        rhs.destroy()
         self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
         self._steps_since_G = 0
 

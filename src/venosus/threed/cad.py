@@ -117,9 +117,10 @@ def section_areas(geom: Bifurcation, names=("DVin_0", "DVin_1", "DVin_2")) -> di
     gmsh.model.add("sections")
     try:
         vol = add_vessel(geom)
+        sections = geom.sections()
         out = {}
         for name in names:
-            c, nrm, r = geom.sections()[name]
+            c, nrm, r = sections[name]
             e1 = np.cross(nrm, [0.0, 0.0, 1.0])
             if np.linalg.norm(e1) < 1e-8:
                 e1 = np.cross(nrm, [0.0, 1.0, 0.0])

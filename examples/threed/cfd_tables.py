@@ -21,7 +21,7 @@ import subprocess
 import sys
 import time
 
-from venosus.threed.cases import CFD_REFERENCE
+from venosus.threed.report import thesis_cfd
 
 BIN = pathlib.Path(sys.executable).parent
 TABLE_8_5 = {1: (4392, 0.663, 0.743, 0.375, 0.537), 2: (28304, 0.644, 0.701, 0.357, 0.525),
@@ -58,7 +58,7 @@ def cases_table(rows: dict[int, dict]) -> list[str]:
     lines = ["| case | grid | " + " | ".join(k for k, _ in keys) + " | Vmax_DVin (cm/s) | D_isthmus (mm) | s/cycle |",
              "|" + "---|" * (len(keys) + 5)]
     for case, s in rows.items():
-        ref = CFD_REFERENCE[case]
+        ref = thesis_cfd(case)
         cells = [f"{_f(s[k], fmt)} ({ref[k]:.2f})" for k, fmt in keys]
         lines.append(f"| {case} | {s['grid']} | " + " | ".join(cells) +
                      f" | {_f(s['Vmax_DVin_cm_s'], '{:.0f}')} | {_f(s['D_isthmus_mm'])} | "

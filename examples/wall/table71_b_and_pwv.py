@@ -14,7 +14,8 @@ import numpy as np
 from venosus.fitting.population import summarize
 from venosus.wall.materials import FiberDispersion
 from venosus.wall.plots import plot_pwv
-from venosus.wall.pressure_area import MMHG, fit_exponential_law, pressure_area
+from venosus.units import MMHG
+from venosus.wall.pressure_area import fit_exponential_law, pressure_area
 from venosus.wall.tube import TubeGeometry
 
 TABLE = Path(__file__).resolve().parents[2] / ".." / "shared" / "spec" / "tables" / "table_7_1_uvwj_parameters.csv"

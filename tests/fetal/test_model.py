@@ -7,10 +7,9 @@ import numpy as np
 import pytest
 
 from venosus.errors import InputError
-from venosus.fetal import waveform
 from venosus.fetal.case import FetalCase
 from venosus.fetal.gestation import scale_case
-from venosus.fetal.outputs import REFERENCE_CASE2, last_cycle, thesis_reference, thesis_table
+from venosus.fetal.outputs import last_cycle, thesis_reference
 from venosus.fetal.run import run_case
 from venosus.fetal.scenarios import builtin_names, load_scenario, scenario_case
 
@@ -51,15 +50,6 @@ def test_reference_inputs_match_the_thesis_tables():
                        ("D_LPV_mm", c.D_LPV_mm), ("PA_IVC_mmHg", c.PA_IVC_mmHg), ("h_DVin", c.h_DVin),
                        ("h_IUV", c.h_IUV)):
         assert value == pytest.approx(float(t84[col])), col
-
-
-def test_ivc_waveform_normalisation_and_features():
-    s, pw = waveform.load()
-    assert pw.min() == pytest.approx(0.0, abs=1e-6) and pw.max() == pytest.approx(1.0, abs=1e-6)
-    assert s[np.argmax(pw)] == pytest.approx(0.93, abs=0.01)      # A wave
-    assert s[np.argmin(pw)] == pytest.approx(0.30, abs=0.01)      # x descent (S)
-    s2, pw2 = waveform.construct()
-    assert np.allclose(pw, pw2, atol=1e-6)                       # the shipped table is the documented one
 
 
 def test_reference_case_is_periodic_and_conserves_mass(reference):
@@ -160,17 +150,6 @@ def _spec_table_8_4():
     return list(csv.DictReader(ln for ln in path.read_text().splitlines() if not ln.startswith("#")))
 
 
-def test_packaged_table_8_4_is_the_spec_table():
-    spec = _spec_table_8_4()
-    packaged = thesis_table()
-    assert len(packaged) == len(spec)
-    for r, p in zip(spec, packaged):
-        assert p["case"] == int(r["case"]) and p["model"] == r["model"]
-        for k, v in r.items():
-            if k not in ("case", "model"):
-                assert p[k] == (float(v) if v else None), (r["case"], r["model"], k)
-
-
 def test_thesis_reference_of_case_6_is_the_csv_row():
     row = [r for r in _spec_table_8_4() if r["case"] == "6" and r["model"] == "FSI"][0]
     ref = thesis_reference(load_scenario("case6"))
@@ -179,8 +158,9 @@ def test_thesis_reference_of_case_6_is_the_csv_row():
                         "Vmean_DVout_cm_s", "PIV_DVin", "PIV_DVout", "DPI_DVin", "DPI_DVout", "h_DVin", "h_IUV"}
     for key, value in ref.items():
         assert value == float(row[key]), key
-    # Q_DV/Q_UV = 0.26 comes from Haugen's flows (Sec. 8.2.2), reported for case 2 only
-    assert thesis_reference(2)["Q_DV_over_Q_UV"] == 0.26 and REFERENCE_CASE2 == thesis_reference(FetalCase())
+    # Q_DV/Q_UV = 54.2/205.2 comes from Haugen's flows (Sec. 8.2.2), reported for case 2 only
+    assert thesis_reference(2)["Q_DV_over_Q_UV"] == pytest.approx(54.2 / 205.2)
+    assert thesis_reference(2) == thesis_reference(FetalCase())
     assert thesis_reference(FetalCase(thesis_case=0)) == {}
     cfd = thesis_reference(6, model="CFD")
     assert cfd["Qsplit_DV_IUV"] == 0.32 and "DPI_DVin" not in cfd  # the CFD rows have no DPI

@@ -5,7 +5,8 @@ import pytest
 
 from venosus.errors import InputError
 from venosus.fitting.chapter6 import fit_alg1, fit_direct
-from venosus.fitting.data import MMHG, InflationData
+from venosus.fitting.data import InflationData
+from venosus.units import MMHG
 from venosus.fitting.population import summarize
 from venosus.wall.tube import inflate, tube_state
 

@@ -7,7 +7,8 @@ import pytest
 
 from venosus.errors import InputError
 from venosus.fitting.chapter7 import FiberProblem, fit_alg2, fit_direct, polynomial_omega
-from venosus.fitting.data import MMHG, InflationData
+from venosus.fitting.data import InflationData
+from venosus.units import MMHG
 from venosus.fitting.population import summarize
 from venosus.wall.tube import inflate
 

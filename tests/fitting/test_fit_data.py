@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from venosus.errors import InputError
-from venosus.fitting.data import MMHG, InflationData, read_inflation_csv, write_inflation_csv
+from venosus.fitting.data import InflationData, read_inflation_csv, write_inflation_csv
+from venosus.units import MMHG
 from venosus.fitting.geometry import subtract_unloaded_offset, thickness_geometry, unloaded_radius
 
 

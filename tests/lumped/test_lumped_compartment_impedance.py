@@ -12,15 +12,17 @@ import pytest
 from venosus.errors import InputError
 from venosus.lumped import (Resistance, UVCompartment, characteristic_impedance,
                             characteristic_impedance_from_compliance, dp_dq, simulate, step)
-from venosus.lumped import thesis
+from venosus.lumped import presets
+from venosus.thesis import INPUTS
+from venosus.units import ML_PER_MIN, ML_PER_MMHG, MMHG, MMHG_S_PER_ML
 
-UV = thesis.uv_compartment(zc=4e6)
+UV = presets.uv_compartment(zc=4e6)
 
 
 def test_uv_compartment_thesis_values_in_si():
     assert UV.C == pytest.approx(0.3e-6 / 133.322387415)
     assert UV.Q0 == pytest.approx(96.7e-6 / 60)            # Eq. 8.21
-    assert thesis.Q0_UV_STAR_ML_MIN == pytest.approx(205.2 - 108.5)
+    assert INPUTS.Q0_ml_min == pytest.approx(205.2 - 108.5)
 
 
 def test_uv_steady_when_outflow_equals_inflow():
@@ -87,14 +89,14 @@ TABLE = Path("/work/shared/spec/tables/table_8_1_to_8_3_dv_model_inputs.csv")
 def test_presets_match_table_8_3_csv():
     rows = {r["name"]: float(r["value"]) for r in csv.DictReader(
         line for line in TABLE.read_text().splitlines() if not line.startswith("#"))}
-    ivc, her = thesis.ivc_windkessel(zc=1e7), thesis.her_windkessel(zc=1e7)
-    assert ivc.R2 == pytest.approx(rows["Rc_IVC"] * thesis.MMHG_S_PER_ML)
-    assert ivc.C == pytest.approx(rows["C_IVC"] * thesis.ML_PER_MMHG)
-    assert her.R2 == pytest.approx(rows["Rc_HeR"] * thesis.MMHG_S_PER_ML)
-    assert her.C == pytest.approx(rows["C_HeR"] * thesis.ML_PER_MMHG)
-    assert UV.C == pytest.approx(rows["C_UV"] * thesis.ML_PER_MMHG)
-    assert ivc.p_out == pytest.approx(rows["P0_IVC"] * thesis.MMHG)
-    assert her.p_out == pytest.approx(rows["P0_HeR"] * thesis.MMHG)
-    assert UV.Q0 == pytest.approx(rows["Q0_UV_star"] * thesis.ML_PER_MIN)
+    ivc, her = presets.ivc_windkessel(zc=1e7), presets.her_windkessel(zc=1e7)
+    assert ivc.R2 == pytest.approx(rows["Rc_IVC"] * MMHG_S_PER_ML)
+    assert ivc.C == pytest.approx(rows["C_IVC"] * ML_PER_MMHG)
+    assert her.R2 == pytest.approx(rows["Rc_HeR"] * MMHG_S_PER_ML)
+    assert her.C == pytest.approx(rows["C_HeR"] * ML_PER_MMHG)
+    assert UV.C == pytest.approx(rows["C_UV"] * ML_PER_MMHG)
+    assert ivc.p_out == pytest.approx(rows["P0_IVC"] * MMHG)
+    assert her.p_out == pytest.approx(rows["P0_HeR"] * MMHG)
+    assert UV.Q0 == pytest.approx(rows["Q0_UV_star"] * ML_PER_MIN)
     # time constants: IVC 0.016 s, HeR 0.48 s (mmHg s/ml x ml/mmHg = s)
     assert ivc.time_constant == pytest.approx(0.016) and her.time_constant == pytest.approx(0.48)

@@ -16,7 +16,8 @@ import yaml
 
 from venosus.oned import boundaries as bc
 from venosus.oned.config import load_network
-from venosus.oned.openbf import MMHG, openbf_h0
+from venosus.oned.openbf import openbf_h0
+from venosus.units import MMHG
 
 MODELS = Path("/work/shared/benchmarks/openbf-models")
 ADAN56 = MODELS / "boileau2015" / "adan56" / "adan56.yaml"

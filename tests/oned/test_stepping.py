@@ -158,3 +158,19 @@ def test_periodic_signals_with_different_periods_need_solver_period():
                                                       "p0": {"fourier": {"period": 0.4, "mean": 0.0}}}}}}
     with pytest.raises(InputError, match="different periods"):
         build(doc).run(cycles=2)
+
+
+def test_step_status_names_the_kernel_slots():
+    from venosus.oned import stepper
+
+    fresh = stepper.StepStatus()
+    assert (fresh.code, fresh.steps, fresh.dt_min, fresh.dt_max) == (stepper.OK, 0, np.inf, 0.0)
+    sim = build(bifurcation(51))
+    res = sim.run(t_end=0.05)
+    s = sim.status
+    assert s.code == stepper.OK and s.steps == res.summary["steps"] > 0
+    assert s.dt_min == res.summary["dt_min"] <= s.dt_max == res.summary["dt_max"]
+    assert s.junction_iterations_max == res.summary["junction_newton_max_iterations"]
+    assert s.junction_residual_max == res.summary["junction_residual_max"] <= 1e-11
+    s.reset_run_statistics()
+    assert (s.dt_min, s.dt_max, s.junction_iterations_max, s.junction_residual_max) == (np.inf, 0.0, 0, 0.0)

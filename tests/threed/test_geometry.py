@@ -1,26 +1,10 @@
 """Geometry parameters and Table 8.4 cases (no gmsh/DOLFINx needed)."""
 
-import csv
-import pathlib
-
 import numpy as np
 import pytest
 
 from venosus.errors import InputError
-from venosus.threed.cases import case_inputs
 from venosus.threed.geometry import Bifurcation
-
-CSV = pathlib.Path(__file__).resolve().parents[3] / "shared/spec/tables/table_8_4_parametric_study.csv"
-
-
-@pytest.mark.skipif(not CSV.exists(), reason="spec tables not available")
-def test_cases_match_table_8_4():
-    rows = [r for r in csv.DictReader(l for l in CSV.open() if not l.startswith("#")) if r["model"] == "FSI"]
-    assert len(rows) == 9
-    for r in rows:
-        got = case_inputs(int(r["case"]))
-        for k, v in got.items():
-            assert v == pytest.approx(float(r[k])), (r["case"], k)
 
 
 def test_case_geometry_and_overrides():

@@ -6,32 +6,38 @@ import numpy as np
 import pytest
 
 from venosus import lumped
-from venosus.lumped import thesis
-from venosus.threed import ends, ivc, report
+from venosus.lumped import presets
+from venosus.lumped import forcing
+from venosus.threed import ends, report
+from venosus.units import ML_PER_MIN, ML_PER_MMHG, MMHG, MMHG_S_PER_ML
 from venosus.threed.coupling import LumpedEnd
 
 
-def test_ivc_waveform_normalisation_and_features():
-    t = np.linspace(0, ivc.PERIOD, 2001)
-    p = ivc.pw(t)
-    assert p.min() == pytest.approx(0.0, abs=1e-3) and p.max() == pytest.approx(1.0, abs=1e-3)
-    from venosus.fetal.outputs import ivc_signal  # the 1D fetal model's forcing is the same
+def test_3d_ivc_forcing_is_the_1d_forcing_with_the_scenario_options(tmp_path):
+    """Eq. 8.22 in 3D honours a waveform file and a raised A wave exactly as the 1D case does."""
     from venosus.fetal.case import FetalCase
 
-    c = FetalCase()
-    one_d = ivc_signal(c)(t) / thesis.MMHG
-    assert np.allclose(one_d, c.P0_IVC_mmHg + c.PA_IVC_mmHg * p, atol=1e-9)
-    assert p[0] == pytest.approx(p[-1])  # periodic
-    phase = t / ivc.PERIOD
-    # the deepest nadir at S (x descent), the highest peak at A (atrial contraction)
-    assert abs(phase[np.argmin(p)] - ivc.FEATURES["S"][0]) < 0.05
-    assert abs(phase[np.argmax(p)] - ivc.FEATURES["A"][0]) < 0.05
-    assert ivc.ramp(0.0, 0.2) == 0.0 and ivc.ramp(0.1, 0.2) == pytest.approx(0.5) and ivc.ramp(1.0, 0.2) == 1.0
+    table = tmp_path / "pw.csv"
+    table.write_text("t_over_T,PW\n0.0,0.0\n0.25,1.0\n0.5,0.5\n0.75,0.25\n")
+    radii = {"IUV": 3.05e-3, "LPV": 1.75e-3, "DV": 1.3e-3}
+    areas = {k: np.pi * r**2 for k, r in radii.items()}
+    cfg = ends.EndsConfig(PA_IVC_mmHg=2.0, t_ramp=0.2, ivc_waveform=str(table), A_wave_extra_mmHg=1.5)
+    e = ends.bifurcation_ends(cfg, radii, areas)
+    one_d = FetalCase(PA_IVC_mmHg=2.0, ivc_waveform=str(table), A_wave_extra_mmHg=1.5).ivc_forcing()
+    for t in (0.0, 0.05, 0.1075, 0.3, 0.42):
+        assert e["DV"].forcing(0.2 + t) == pytest.approx(float(one_d(t)), rel=1e-12)
+    # hand value: t/T = 0.125 lies halfway between the nodes 0 and 0.25 (PW 0 and 1, A-wave shape
+    # a(0) and a(0.25)) -> P0 + PA/2 + extra (a(0) + a(0.25))/2
+    from venosus.lumped.forcing import a_wave
+
+    want = (1.4 + 2.0 * 0.5 + 1.5 * 0.5 * float(a_wave(0.0) + a_wave(0.25))) * MMHG
+    assert e["DV"].forcing(0.2 + 0.125 * 0.43) == pytest.approx(want, rel=1e-9)
+    assert e["DV"].forcing(0.1) == pytest.approx(0.5 * float(one_d(-0.1)), rel=1e-12)  # ramped
 
 
 @pytest.mark.parametrize("block, state", [
     (lumped.Windkessel3(R1=1e8, R2=5e8, C=3e-9, p_out=500.0), None),
-    (thesis.uv_compartment(2e8), lumped.UVCompartmentState(p=600.0, q=1e-6, zc=2e8, q0=1.6e-6)),
+    (presets.uv_compartment(2e8), lumped.UVCompartmentState(p=600.0, q=1e-6, zc=2e8, q0=1.6e-6)),
 ])
 def test_coefficients_are_exactly_the_lumped_step(block, state):
     state = state or block.steady_state(1e-6)
@@ -47,19 +53,19 @@ def test_bifurcation_ends_presets_impedance_and_ramp():
     areas = {k: np.pi * r**2 for k, r in radii.items()}
     e = ends.bifurcation_ends(ends.EndsConfig(PA_IVC_mmHg=1.5, t_ramp=0.2), radii, areas)
     # Table 8.3 compliances are scaled down during the quasi-static ramp, restored by release()
-    assert e["LPV"].block.C == pytest.approx(3.0 * thesis.ML_PER_MMHG * ends.RAMP_COMPLIANCE_FACTOR)
+    assert e["LPV"].block.C == pytest.approx(3.0 * ML_PER_MMHG * ends.RAMP_COMPLIANCE_FACTOR)
     ends.release(e)
-    assert e["LPV"].block.C == pytest.approx(3.0 * thesis.ML_PER_MMHG)
-    assert e["DV"].block.R2 == pytest.approx(0.04 * thesis.MMHG_S_PER_ML)
+    assert e["LPV"].block.C == pytest.approx(3.0 * ML_PER_MMHG)
+    assert e["DV"].block.R2 == pytest.approx(0.04 * MMHG_S_PER_ML)
     # Zc = rho c(P) / A with the Table 8.2 tube model: positive and stiffening with pressure
     z = e["DV"].zc
-    assert 0 < z(1 * thesis.MMHG, areas["DV"]) < z(6 * thesis.MMHG, areas["DV"])
-    c = z.wave_speed(4 * thesis.MMHG)
+    assert 0 < z(1 * MMHG, areas["DV"]) < z(6 * MMHG, areas["DV"])
+    c = z.wave_speed(4 * MMHG)
     assert 0.5 < c < 10.0
     # forcing: Q0 and the IVC pulsation after the ramp (Eq. 8.22, PA = 1.5 mmHg)
-    assert e["IUV"].forcing(1.0) == pytest.approx(96.7 * thesis.ML_PER_MIN)
-    ts = 0.2 + np.linspace(0, ivc.PERIOD, 400, endpoint=False)
-    p = np.array([e["DV"].forcing(t) for t in ts]) / thesis.MMHG
+    assert e["IUV"].forcing(1.0) == pytest.approx(96.7 * ML_PER_MIN)
+    ts = 0.2 + np.linspace(0, 0.43, 400, endpoint=False)
+    p = np.array([e["DV"].forcing(t) for t in ts]) / MMHG
     # PW in [0, 1]: P0 = 1.4 mmHg is the minimum, PA = 1.5 mmHg the peak-to-peak amplitude
     assert p.min() == pytest.approx(1.4, abs=1e-2) and p.max() - p.min() == pytest.approx(1.5, abs=0.01)
     const = ends.bifurcation_ends(dataclasses.replace(ends.EndsConfig(), wave_speed_m_s=2.0), radii, areas)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from venosus.wall.materials import FiberDispersion, IsoExp
-from venosus.wall.pressure_area import (MMHG, fit_exponential_law, pressure_area, tabulated_law)
+from venosus.units import MMHG
+from venosus.wall.pressure_area import fit_exponential_law, pressure_area, tabulated_law
 from venosus.wall.tube import TubeGeometry, inflate
 
 

@@ -2,7 +2,8 @@
 
 :class:`FetalCase` holds every input of the 36-week reference case (thesis Tables 8.1-8.4, case 2,
 and Sec. 8.2.2); a scenario changes named fields. Field names carry their unit (``_mm``, ``_mmHg``,
-``_ml_min``...); :mod:`venosus.fetal.network` converts them to SI when it builds the 1D model.
+``_ml_min``...); :mod:`venosus.fetal.network` converts them to SI when it builds the 1D model. The
+defaults are read from :mod:`venosus.thesis`.
 """
 
 from __future__ import annotations
@@ -12,6 +13,12 @@ from dataclasses import dataclass, fields
 
 from venosus.errors import InputError
 from venosus.io.schema import Section, check_number
+from venosus.lumped.forcing import IVCForcing
+from venosus.thesis import INPUTS as _T
+from venosus.thesis import table_8_4_row
+from venosus.units import MMHG
+
+_CASE2 = table_8_4_row(2, "FSI")  # the reference case
 
 
 @dataclass(frozen=True)
@@ -21,62 +28,67 @@ class FetalCase:
     name: str = "reference 36 weeks (Table 8.4 case 2)"
     gestational_age_weeks: float = 36.0
     # flows (Sec. 8.2.2, Haugen et al.; Eq. 8.21)
-    Q_UV_ml_min: float = 205.2          # placental inflow
-    Q_HeL_ml_min: float = 108.5         # to the left liver lobe through minor veins along the IUV
+    Q_UV_ml_min: float = _T.Q_UV_ml_min          # placental inflow
+    Q_HeL_ml_min: float = _T.Q_HeL_ml_min        # to the left liver lobe through minor veins along the IUV
     # geometry (Table 8.1; time-averaged diameters of Table 8.4 case 2)
-    L_IUV_mm: float = 35.0
-    L_DV_mm: float = 12.5
-    L_LPV_mm: float = 7.5
-    D_IUV_mm: float = 6.1
-    D_DVin_mm: float = 1.6
-    D_DVout_mm: float = 2.6
-    D_LPV_mm: float = 3.5
+    L_IUV_mm: float = _T.L0_IUV_mm
+    L_DV_mm: float = _T.L0_DV_mm
+    L_LPV_mm: float = _T.L0_LPV_mm
+    D_IUV_mm: float = _CASE2.inputs["D_IUV_mm"]
+    D_DVin_mm: float = _CASE2.inputs["D_DVin_mm"]
+    D_DVout_mm: float = _CASE2.inputs["D_DVout_mm"]
+    D_LPV_mm: float = _CASE2.inputs["D_LPV_mm"]
     # wall: diameter-to-thickness ratios (Sec. 8.2.2), axial pre-stretch (Sec. 8.2.2), Table 8.2
-    DH_IUV: float = 11.0
-    DH_DVin: float = 6.0
-    DH_DVout: float = 18.0
-    DH_LPV: float = 11.0
-    dL_IUV_mm: float = 1.6
-    dL_DV_mm: float = 1.6
-    dL_LPV_mm: float = 0.6
-    c1_IUV_Pa: float = 1320.5
-    k1_IUV_Pa: float = 702.0
-    k2_IUV: float = 5.5
-    c1_DV_Pa: float = 374.4
-    k1_DV_Pa: float = 1128.9
-    k2_DV: float = 6.2
+    DH_IUV: float = _T.DH_IUV
+    DH_DVin: float = _T.DH_DVin
+    DH_DVout: float = _T.DH_DVout
+    DH_LPV: float = _T.DH_LPV
+    dL_IUV_mm: float = _T.dL_IUV_mm
+    dL_DV_mm: float = _T.dL_DV_mm
+    dL_LPV_mm: float = _T.dL_LPV_mm
+    c1_IUV_Pa: float = _T.c1_LPV_IUV_Pa
+    k1_IUV_Pa: float = _T.k1_LPV_IUV_Pa
+    k2_IUV: float = _T.k2_LPV_IUV
+    c1_DV_Pa: float = _T.c1_DV_Pa
+    k1_DV_Pa: float = _T.k1_DV_Pa
+    k2_DV: float = _T.k2_DV
     # lumped ends (Table 8.3, Sec. 8.2.2, Eq. 8.22)
-    C_UV_ml_mmHg: float = 0.3
-    Rc_IVC_mmHg_s_ml: float = 0.04
-    C_IVC_ml_mmHg: float = 0.4
-    Rc_HeR_mmHg_s_ml: float = 0.16
-    C_HeR_ml_mmHg: float = 3.0
-    P0_IVC_mmHg: float = 1.4
-    P0_HeR_mmHg: float = 4.3
-    PA_IVC_mmHg: float = 3.0
+    C_UV_ml_mmHg: float = _T.C_UV_ml_mmHg
+    Rc_IVC_mmHg_s_ml: float = _T.Rc_IVC_mmHg_s_ml
+    C_IVC_ml_mmHg: float = _T.C_IVC_ml_mmHg
+    Rc_HeR_mmHg_s_ml: float = _T.Rc_HeR_mmHg_s_ml
+    C_HeR_ml_mmHg: float = _T.C_HeR_ml_mmHg
+    P0_IVC_mmHg: float = _T.P0_IVC_mmHg
+    P0_HeR_mmHg: float = _T.P0_HeR_mmHg
+    PA_IVC_mmHg: float = _CASE2.inputs["PA_IVC_mmHg"]
     A_wave_extra_mmHg: float = 0.0      # raised end-diastolic pressure: extra height of the A wave
-    period_s: float = 0.43
+    period_s: float = _T.period_s
     ivc_waveform: str = ""              # CSV (t_over_T, PW) replacing the built-in waveform
     # umbilical vein upstream of the IUV: the compartment of Eq. 8.15, or a 1D cord segment
     uv_model: str = "compartment"
-    cord_length_mm: float = 500.0
+    cord_length_mm: float = 500.0       # a choice within the term cord length of 50-60 cm (Sec. 2.1)
     # velocity-profile coefficients (Eq. 8.4; thesis values, Table 8.4 case 2)
-    h_DVin: float = 0.69
-    h_DVout: float = 0.34
-    h_IUV: float = 0.51
-    h_LPV: float = 0.63
+    h_DVin: float = _CASE2.outputs["h_DVin"]
+    h_DVout: float = _CASE2.outputs["h_DVout"]
+    h_IUV: float = _CASE2.outputs["h_IUV"]
+    h_LPV: float = _CASE2.outputs["h_LPV"]
     # blood (Sec. 8.2.2)
-    density_kg_m3: float = 1060.0
-    viscosity_cP: float = 4.0
+    density_kg_m3: float = _T.density_kg_m3
+    viscosity_cP: float = _T.viscosity_cP
     # the row of thesis Table 8.4 (FSI) that reports compare with; 0: none (not a Table 8.4 case)
     thesis_case: int = 2
-    # numerics
+    # numerics (choices: 4 nodes per mm resolve the 2 mm sample volume; periodic to 1e-3 mmHg)
     nodes_per_mm: float = 4.0
     max_cycles: int = 40
     tolerance_mmHg: float = 1e-3
 
     def replace(self, **changes) -> FetalCase:
         return dataclasses.replace(self, **changes)
+
+    def ivc_forcing(self) -> IVCForcing:
+        """The IVC reservoir pressure P0W(t) of Eq. 8.22 for this case (SI, callable)."""
+        return IVCForcing(self.P0_IVC_mmHg * MMHG, self.PA_IVC_mmHg * MMHG, self.period_s,
+                          self.A_wave_extra_mmHg * MMHG, self.ivc_waveform)
 
     @property
     def Q0_ml_min(self) -> float:

@@ -36,10 +36,10 @@ import numpy as np
 
 from venosus.fetal.case import FetalCase
 from venosus.lumped import UVCompartment, Windkessel3
-from venosus.lumped.thesis import ML_PER_MIN, ML_PER_MMHG, MMHG, MMHG_S_PER_ML
+from venosus.units import ML_PER_MIN, ML_PER_MMHG, MMHG, MMHG_S_PER_ML
 from venosus.oned import boundaries as bc
 from venosus.oned.network import Blood, End, Network, Probe, SolverOptions, Vessel
-from venosus.oned.signals import Constant
+from venosus.oned.signals import Constant, PeriodicTable
 
 P_TABLE_MAX = 30.0 * MMHG   #: tabulated wall laws cover 0..30 mmHg transmural (linear beyond)
 SAMPLE_VOLUME = 2e-3        #: DV-inlet sample volume, three sections over 2 mm (Sec. 8.2.2)
@@ -154,9 +154,8 @@ def build_network(case: FetalCase, p_mean: dict[str, float]) -> tuple[Network, S
         nodes = max(9, int(round(s.length * 1e3 * per_mm)) + 1)
         gamma = 2.0 * s.h / (1.0 - s.h) if s.h < 1.0 else None
         vessels.append(Vessel(s.name, s.length, nodes, a_in, a_out, law, 0.0, gamma, True))
-    from venosus.fetal.outputs import ivc_signal
-
-    p_ivc = ivc_signal(case)
+    forcing = case.ivc_forcing()
+    p_ivc = PeriodicTable(*(tuple(float(x) for x in a) for a in forcing.samples()), forcing.period)
     ivc = Windkessel3(R1=0.0, R2=case.Rc_IVC_mmHg_s_ml * MMHG_S_PER_ML, C=case.C_IVC_ml_mmHg * ML_PER_MMHG)
     her = Windkessel3(R1=0.0, R2=case.Rc_HeR_mmHg_s_ml * MMHG_S_PER_ML, C=case.C_HeR_ml_mmHg * ML_PER_MMHG)
     last_dv = f"DV{DV_SEGMENTS}"

@@ -26,7 +26,8 @@ import numpy as np
 from scipy.optimize import least_squares, minimize_scalar, nnls
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.fitting.data import MMHG, InflationData
+from venosus.fitting.data import InflationData
+from venosus.units import MMHG
 from venosus.fitting.result import FitResult
 from venosus.fitting.uncertainty import assess, bootstrap
 from venosus.wall.materials import IsoExp

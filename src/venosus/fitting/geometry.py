@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from venosus.errors import InputError
-from venosus.fitting.data import MMHG, InflationData
+from venosus.fitting.data import InflationData
+from venosus.units import MMHG
 from venosus.wall.tube import TubeGeometry
 
 

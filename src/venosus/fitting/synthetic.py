@@ -9,7 +9,8 @@ import math
 
 import numpy as np
 
-from venosus.fitting.data import MMHG, InflationData
+from venosus.fitting.data import InflationData
+from venosus.units import MMHG
 from venosus.wall.materials import FiberDispersion, IsoExp
 from venosus.wall.tube import TubeGeometry, inflate
 

@@ -55,8 +55,7 @@ class Simulation:
             a.bc_state[b, 1] = self.p[i]
             a.bc_state[b, 2] = stepper.signal_value(a.bc_sig_kind[b], a.sig_data, a.bc_sig_off[b], 0.0)
         self.t = 0.0
-        self.info = np.zeros(6, dtype=np.int64)
-        self.fval = np.array([0.0, 0.0, np.inf, 0.0, 0.0])
+        self.status = stepper.StepStatus()
         self._failed = False
         self._probe_nodes = self._locate_probes()
         self._pi = np.array([i for i, _ in self._probe_nodes.values()], dtype=np.int64)
@@ -94,6 +93,16 @@ class Simulation:
     def nodes(self) -> int:
         return int(self.a.off[-1])
 
+    @property
+    def info(self) -> np.ndarray:
+        """The raw integer status array (slots ``stepper.I_*``); prefer :attr:`status`."""
+        return self.status.info
+
+    @property
+    def fval(self) -> np.ndarray:
+        """The raw float status array (slots ``stepper.F_*``); prefer :attr:`status`."""
+        return self.status.fval
+
     # -- state queries -------------------------------------------------------------------------------
     def sample(self) -> dict[str, tuple[float, float, float]]:
         """(p, q, A) at every probe, linearly interpolated between the two nearest nodes."""
@@ -130,18 +139,18 @@ class Simulation:
             a.off, a.dz, a.laws, a.par, a.tab, self.A, self.q, self.p, self.dpdA, Ah, qh, ph, dpdAh,
             A1, q1, a.bc_kind, a.bc_vessel, a.bc_side, a.bc_par, a.bc_state, a.bc_sig_kind,
             a.bc_sig_off, a.sig_data, a.bc_vol, a.j_off, a.j_vessel, a.j_side, a.j_dx, self.net.blood.density,
-            a.deltas, a.frics, o.cfl, o.dt or 0.0, o.characteristic_passes, self.t, t_stop, max_steps, self.info, self.fval,
-            self._pi, self._pw, out_t, out_rows, out_k)
-        if self.info[0] != stepper.OK:
+            a.deltas, a.frics, o.cfl, o.dt or 0.0, o.characteristic_passes, self.t, t_stop, max_steps,
+            self.status.info, self.status.fval, self._pi, self._pw, out_t, out_rows, out_k)
+        if self.status.code != stepper.OK:
             self._failed = True
             self._raise()
 
     def _raise(self) -> None:
-        code, v, node, k = (int(x) for x in self.info[:4])
-        t, val = self.fval[0], self.fval[1]
+        s = self.status
+        code, v, node, k, t, val = s.code, s.vessel, s.node, s.junction, s.time, s.value
         name = self.net.vessels[v].name if code in (stepper.NAN_OR_AREA, stepper.SUPERSONIC,
                                                      stepper.INVERSION) else ""
-        self.info[0] = stepper.OK
+        s.clear()
         if code == stepper.JUNCTION:
             ends = ", ".join(map(str, self.net.junctions[k]))
             raise ConvergenceError(f"junction {k} [{ends}]: Newton did not converge at t = {t:.6g} s "
@@ -205,15 +214,14 @@ class Simulation:
             n_cycle = None
             n_out = max(10, math.ceil((t_end - t0) / o.output_interval - 1e-9))
         times = np.linspace(t0, t_end, n_out + 1)
-        self.fval[2:5] = (np.inf, 0.0, 0.0)  # per-run statistics: dt_min, dt_max, junction residual
-        self.info[5] = 0
+        self.status.reset_run_statistics()
         names = list(self._probe_nodes)
         rows = np.full((n_out + 1, 3 * len(names)), np.nan)
         rows[0] = [x for n in names for x in self.sample()[n]]
         k_next = np.ones(1, dtype=np.int64)
         vol0 = self.stored_volume()
         vol_b0 = self.a.bc_vol.copy()
-        steps0 = int(self.info[4])
+        steps0 = self.status.steps
         changes, converged, done_cycles = [], None, 0
         wall0 = time.perf_counter()
         chunk = n_cycle if n_cycle else max(1, n_out // 50)
@@ -251,7 +259,7 @@ class Simulation:
         if n_cycle and converged is None and o.tolerance is not None:
             converged = False
         wall = time.perf_counter() - wall0
-        steps = int(self.info[4]) - steps0
+        steps = self.status.steps - steps0
         dv = self.a.bc_vol - vol_b0
         t_out = times[:last + 1]
         res = RunResult(t_out, {n: {"p": rows[:last + 1, 3 * j], "q": rows[:last + 1, 3 * j + 1],
@@ -261,7 +269,7 @@ class Simulation:
         res.summary = {
             "t_end": float(t_out[-1]), "t_state": float(self.t), "steps": steps,
             "dt": float((self.t - t0) / max(steps, 1)),
-            "dt_min": float(self.fval[2]), "dt_max": float(self.fval[3]),
+            "dt_min": self.status.dt_min, "dt_max": self.status.dt_max,
             "nodes": self.nodes, "vessels": len(self.net.vessels),
             "wall_time_s": wall, "node_updates_per_s": steps * self.nodes / wall if wall > 0 else None,
             "volume_in_m3": float(dv[:, 1].sum()), "volume_out_m3": float(dv[:, 2].sum()),
@@ -269,8 +277,8 @@ class Simulation:
             "mass_error_relative": (net_in - stored) / max(float(dv[:, 1].sum()), 1e-300),
             "cycles": done_cycles if n_cycle else None, "period_s": period if n_cycle else None,
             "cycle_change_Pa": changes, "converged": converged,
-            "junction_newton_max_iterations": int(self.info[5]),
-            "junction_residual_max": float(self.fval[4]),
+            "junction_newton_max_iterations": self.status.junction_iterations_max,
+            "junction_residual_max": self.status.junction_residual_max,
         }
         return res
 

@@ -3,10 +3,21 @@
 (Eqs. 9.65-9.66). The whole network lives in flat arrays (vessel ``v`` owns nodes
 ``off[v]..off[v+1]-1``) so that one call advances many steps without returning to Python.
 
-:func:`advance` stops at the first step that reaches ``t_stop``, or at the first problem:
-``info[0]`` is then a status code (:data:`NAN_OR_AREA`, :data:`JUNCTION`, :data:`CFL`,
-:data:`SUPERSONIC`, :data:`INVERSION`) with the vessel, node or junction in ``info[1:4]``; the state
-arrays then still hold the last good step.
+:func:`advance` stops at the first step that reaches ``t_stop``, or at the first problem; the state
+arrays then still hold the last good step. It reports through two arrays, ``info`` (int64) and
+``fval`` (float), whose slots are named by the constants below; :class:`StepStatus` holds them::
+
+    I_STATUS             stop code: OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC or INVERSION
+    I_VESSEL, I_NODE     vessel and node (within the vessel) of a stop on a vessel
+    I_JUNCTION           junction of a JUNCTION stop
+    I_STEPS              steps taken, summed over calls
+    I_JUNCTION_ITERS     most Newton iterations of any junction solve       (run statistic)
+    F_TIME               time of the stop (of the failed step, or the last good one)
+    F_VALUE              the offending value: A, p, CFL number or Newton residual
+    F_DT_MIN, F_DT_MAX   smallest and largest time step (start: inf, 0)    (run statistics)
+    F_JUNCTION_RESIDUAL  largest final scaled junction residual             (run statistic)
+
+The location, time and value slots are written only on a stop; the others accumulate.
 """
 
 from __future__ import annotations
@@ -23,6 +34,40 @@ from venosus.oned.kernels import (accept_vessel, area_from_pressure, cfl_rate, c
 from venosus.oned.signals import CONSTANT, FOURIER, GAUSSIAN
 
 OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC, INVERSION = 0, 1, 2, 3, 4, 5
+I_STATUS, I_VESSEL, I_NODE, I_JUNCTION, I_STEPS, I_JUNCTION_ITERS, N_INFO = 0, 1, 2, 3, 4, 5, 6
+F_TIME, F_VALUE, F_DT_MIN, F_DT_MAX, F_JUNCTION_RESIDUAL, N_FVAL = 0, 1, 2, 3, 4, 5
+
+
+class StepStatus:
+    """The ``info``/``fval`` arrays of :func:`advance` (pass ``status.info, status.fval``), by name."""
+
+    def __init__(self) -> None:
+        self.info = np.zeros(N_INFO, dtype=np.int64)
+        self.fval = np.zeros(N_FVAL)
+        self.fval[F_DT_MIN] = np.inf
+
+    def reset_run_statistics(self) -> None:
+        """Restart the per-run statistics (time-step range, junction iterations and residual)."""
+        self.fval[F_DT_MIN], self.fval[F_DT_MAX], self.fval[F_JUNCTION_RESIDUAL] = np.inf, 0.0, 0.0
+        self.info[I_JUNCTION_ITERS] = 0
+
+    def clear(self) -> None:
+        """Reset the stop code to OK (the location, time and value of the last stop stay)."""
+        self.info[I_STATUS] = OK
+
+    code = property(lambda self: int(self.info[I_STATUS]), doc="Stop code (OK when none).")
+    vessel = property(lambda self: int(self.info[I_VESSEL]), doc="Vessel of the stop.")
+    node = property(lambda self: int(self.info[I_NODE]), doc="Node of the stop, within its vessel.")
+    junction = property(lambda self: int(self.info[I_JUNCTION]), doc="Junction of a JUNCTION stop.")
+    steps = property(lambda self: int(self.info[I_STEPS]), doc="Steps taken, over all calls.")
+    junction_iterations_max = property(lambda self: int(self.info[I_JUNCTION_ITERS]),
+                                       doc="Most Newton iterations of a junction solve this run.")
+    time = property(lambda self: float(self.fval[F_TIME]), doc="Time of the stop.")
+    value = property(lambda self: float(self.fval[F_VALUE]), doc="The offending value of the stop.")
+    dt_min = property(lambda self: float(self.fval[F_DT_MIN]), doc="Smallest time step this run.")
+    dt_max = property(lambda self: float(self.fval[F_DT_MAX]), doc="Largest time step this run.")
+    junction_residual_max = property(lambda self: float(self.fval[F_JUNCTION_RESIDUAL]),
+                                     doc="Largest final scaled junction residual this run.")
 
 
 @njit(cache=True, error_model="numpy")
@@ -78,11 +123,11 @@ def conservative_ends(lo, hi, dt, dz, A, q, qh, A1, q1):
 @njit(cache=True, error_model="numpy")
 def _stop(info, fval, code, vessel, node, t_at, value, t):
     """Record why the loop stops (status, vessel, node, time, value) and return the last good time."""
-    info[0] = code
-    info[1] = vessel
-    info[2] = node
-    fval[0] = t_at
-    fval[1] = value
+    info[I_STATUS] = code
+    info[I_VESSEL] = vessel
+    info[I_NODE] = node
+    fval[F_TIME] = t_at
+    fval[F_VALUE] = value
     return t
 
 
@@ -98,7 +143,8 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             bc_kind, bc_vessel, bc_side, bc_par, bc_state, bc_sig_kind, bc_sig_off, sig_data, bc_vol,
             j_off, j_vessel, j_side, j_dx, rho, deltas, frics, cfl, dt_fixed, passes, t, t_stop, max_steps,
             info, fval, probe_i, probe_w, out_t, out_rows, out_k):
-    """Advance the network from t until t >= t_stop (see the module docstring); returns the new time.
+    """Advance the network from t until t >= t_stop, reporting in ``info``/``fval`` (see the module
+    docstring); returns the new time.
 
     Steps are never shortened to meet output times: the probes (nodes ``probe_i``, ``probe_i + 1``
     with weights ``probe_w``) are interpolated linearly in time between the two steps around each
@@ -132,15 +178,15 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
         if dt_fixed > 0.0:
             dt = dt_fixed
             if dt * rate > 1.0:
-                info[0] = CFL
-                fval[0] = t
-                fval[1] = dt * rate
+                info[I_STATUS] = CFL
+                fval[F_TIME] = t
+                fval[F_VALUE] = dt * rate
                 return t
         else:
             dt = cfl / rate
         t_new = t + dt
-        fval[2] = min(fval[2], dt)
-        fval[3] = max(fval[3], dt)
+        fval[F_DT_MIN] = min(fval[F_DT_MIN], dt)
+        fval[F_DT_MAX] = max(fval[F_DT_MAX], dt)
         # -- predict-correct the interior -------------------------------------------------------------
         for v in range(nv):
             maccormack_interior(laws[v], par, tab, off[v], off[v + 1], dt, dz[v], rho, deltas[v],
@@ -214,13 +260,13 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
                     cA[j] = A[i] * math.sqrt(A[i] * dpdA[i] / rho)  # c A, the flow scale
                 conv, its, res = solve_junction(m, nodes[:m], signs[:m], jl[:m], par, tab, rho, A, q, p,
                                                 lk, dwj, cA, xj, work, Jw)
-                info[5] = max(info[5], its)
-                fval[4] = max(fval[4], res)
+                info[I_JUNCTION_ITERS] = max(info[I_JUNCTION_ITERS], its)
+                fval[F_JUNCTION_RESIDUAL] = max(fval[F_JUNCTION_RESIDUAL], res)
                 if not conv:
-                    info[0] = JUNCTION
-                    info[3] = k
-                    fval[0] = t_new
-                    fval[1] = res
+                    info[I_STATUS] = JUNCTION
+                    info[I_JUNCTION] = k
+                    fval[F_TIME] = t_new
+                    fval[F_VALUE] = res
                     return t
             for j in range(m):
                 A1[nodes[j]] = xj[j]
@@ -256,7 +302,7 @@ def advance(off, dz, laws, par, tab, A, q, p, dpdA, Ah, qh, ph, dpdAh, A1, q1,
             before[c] = after[c]
         t = t_new
         steps += 1
-        info[4] += 1
+        info[I_STEPS] += 1
     return t
 
 

@@ -22,9 +22,14 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
+from venosus.thesis import INPUTS
+from venosus.units import MMHG
 
-FACES = {"IUV": 1, "DV": 2, "LPV": 3}
-WALL = 4
+from venosus.threed.mesh import TAGS
+
+#: the three lumped-end faces and the wall of the fluid mesh, by their facet tags
+FACES = {k: TAGS[k] for k in ("IUV", "DV", "LPV")}
+WALL = TAGS["wall"]
 DV_SECTIONS = ("DVin_0", "DVin_1", "DVin_2", "DVout")
 
 
@@ -33,8 +38,10 @@ class CFDConfig:
     case: int = 1
     grid: int = 1
     cycles: int = 3
-    t_ramp: float = 0.2          # s, initialisation phase
-    dt: float = 5.0e-3           # s (Sec. 8.2.2)
+    t_ramp: float = 0.2          # s, initialisation phase (a choice; the thesis gives no length)
+    dt: float = INPUTS.time_step_ms * 1e-3  # s (Sec. 8.2.2)
+    ivc_waveform: str = ""       # CSV t_over_T,PW replacing the built-in IVC waveform (Eq. 8.22)
+    A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
     solver: str = "lagged"       # GMRES + lagged MUMPS LU; "direct" or "krylov" (docs/threed.md)
     wave_speed_m_s: float | None = None
     geometry: dict = field(default_factory=dict)  # overrides, e.g. {"notch_radius": 0.5}
@@ -73,8 +80,8 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     from venosus.threed import ends as ends_mod
     from venosus.threed import mesh as mesh_mod
     from venosus.threed import report
-    from venosus.threed.cases import case_inputs
     from venosus.threed.fluid import FluidParams, NavierStokes
+    from venosus.thesis import case_inputs
     from venosus.threed.geometry import Bifurcation
     from venosus.threed.post import Section, SectionSampler
 
@@ -90,7 +97,8 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     faces = geom.faces()
     radii = {k: faces[k][2] * 1e-3 for k in FACES}
     ecfg = ends_mod.EndsConfig(PA_IVC_mmHg=case_inputs(cfg.case)["PA_IVC_mmHg"], t_ramp=cfg.t_ramp,
-                               wave_speed_m_s=cfg.wave_speed_m_s, rho=params.rho)
+                               wave_speed_m_s=cfg.wave_speed_m_s, rho=params.rho, ivc_waveform=cfg.ivc_waveform,
+                               A_wave_extra_mmHg=cfg.A_wave_extra_mmHg)
     ends = ends_mod.bifurcation_ends(ecfg, radii, {k: ns.area(k) for k in FACES})
     samplers = {name: SectionSampler(data.mesh, Section(c * 1e-3, nrm, r * 1e-3), n=cfg.section_points)
                 for name, (c, nrm, r) in geom.sections().items()}
@@ -121,7 +129,7 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
         for q in ("Q", "A", "Vmax", "Vmean"):
             hist[f"{name}_{q}"] = []
     profiles = {name: [] for name in DV_SECTIONS}
-    mmhg = ends_mod.thesis.MMHG
+    mmhg = MMHG
     retries = 0
     for n in range(n_total):
         if n == n_ramp:

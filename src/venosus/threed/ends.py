@@ -6,14 +6,14 @@
 * Gamma_DV: the IVC Windkessel, reservoir ``P0W,IVC(t) = P0,IVC + PA PW(t)`` (Eq. 8.22, waveform of
   :mod:`venosus.threed.ivc`), ``P0,IVC = 1.4 mmHg``.
 
-All presets come from :mod:`venosus.lumped.thesis`. The series element of each block is the
+All presets come from :mod:`venosus.lumped.presets`. The series element of each block is the
 characteristic impedance of its face, ``Zc* = rho c(P*) / A**`` (Eqs. 8.16, 8.25), re-evaluated every
 nonlinear iteration from the face's mean pressure ``P*`` and area ``A**``. The wave speed ``c(P)``
 comes from the wall-mechanics tube model (:func:`venosus.wall.pressure_area.wave_speed`, Bramwell-Hill)
 with the Table 8.2 materials -- the isotropic exponential energy of Eq. 8.12, ``c1, k1, k2`` of the
 LPV/IUV for Gamma_IUV and Gamma_LPV and of the DV for Gamma_DV -- on an unloaded tube whose inner
-radius is the face radius and whose thickness follows D/H = 11 (IUV, LPV) and 18 (DV outlet) of
-Sec. 8.2.2, with no axial pre-stretch (lambda_z = 1). These tube choices are documented
+radius is the face radius and whose thickness follows the D/H ratios of Sec. 8.2.2 (IUV, LPV, DV
+outlet), with no axial pre-stretch (lambda_z = 1). These tube choices are documented
 assumptions (the thesis took c(P) from a static analysis of its own solid, Fig. 8.5). It is
 tabulated once on 0.25-20 mmHg and interpolated (held constant outside). A constant wave speed can
 be given instead (``wave_speed_m_s``).
@@ -38,27 +38,37 @@ import numpy as np
 
 from venosus import lumped
 from venosus.errors import InputError
-from venosus.lumped import thesis
-from venosus.threed import ivc
+from venosus.lumped import presets
+from venosus.lumped.forcing import IVCForcing, ramp
+from venosus.thesis import INPUTS
 from venosus.threed.coupling import LumpedEnd
+from venosus.units import ML_PER_MIN, MMHG
 
-#: Table 8.2 (c1 Pa, k1 Pa, k2 -) and the D/H ratios of Sec. 8.2.2
-MATERIALS = {"LPV_IUV": (1320.5, 702.0, 5.5), "DV": (374.4, 1128.9, 6.2)}
-FACE_WALL = {"IUV": ("LPV_IUV", 11.0), "LPV": ("LPV_IUV", 11.0), "DV": ("DV", 18.0)}
+#: face -> (Table 8.2 material, D/H of Sec. 8.2.2)
+FACE_WALL = {"IUV": ("LPV_IUV", INPUTS.DH_IUV), "LPV": ("LPV_IUV", INPUTS.DH_LPV), "DV": ("DV", INPUTS.DH_DVout)}
+#: pressures (mmHg) of the c(P) table: a choice covering the physiological 0.25-20 mmHg range
 P_TABLE_MMHG = np.linspace(0.25, 20.0, 80)
+#: compliance scale during the ramp (a choice: makes the blocks quasi-static; see the docstring)
 RAMP_COMPLIANCE_FACTOR = 1e-3
 
 
 @dataclass(frozen=True)
 class EndsConfig:
     PA_IVC_mmHg: float = 3.0
-    Q0_ml_min: float = thesis.Q0_UV_STAR_ML_MIN
-    P0_IVC_mmHg: float = thesis.P0_IVC_MMHG
-    P0_HeR_mmHg: float = thesis.P0_HER_MMHG
-    period: float = ivc.PERIOD
+    Q0_ml_min: float = INPUTS.Q0_ml_min
+    P0_IVC_mmHg: float = INPUTS.P0_IVC_mmHg
+    P0_HeR_mmHg: float = INPUTS.P0_HeR_mmHg
+    A_wave_extra_mmHg: float = 0.0       # raised end-diastolic pressure: extra A-wave height
+    ivc_waveform: str = ""               # CSV table t_over_T,PW replacing the built-in PW (Eq. 8.22)
+    period: float = INPUTS.period_s
     t_ramp: float = 0.2
     wave_speed_m_s: float | None = None  # None: tube model of the Table 8.2 materials
-    rho: float = 1060.0
+    rho: float = INPUTS.density_kg_m3
+
+    def ivc_forcing(self) -> IVCForcing:
+        """P0W(t) of Eq. 8.22 (SI), in the phase of the cardiac cycles (t = 0 at their start)."""
+        return IVCForcing(self.P0_IVC_mmHg * MMHG, self.PA_IVC_mmHg * MMHG, self.period,
+                          self.A_wave_extra_mmHg * MMHG, self.ivc_waveform)
 
     def __post_init__(self):
         if self.wave_speed_m_s is not None and not self.wave_speed_m_s > 0:
@@ -74,9 +84,9 @@ def wave_speed_table(face: str, radius_m: float) -> np.ndarray:
     from venosus.wall.tube import TubeGeometry
 
     mat, d_over_h = FACE_WALL[face]
-    c1, k1, k2 = MATERIALS[mat]
+    m = INPUTS.material(mat)
     tube = TubeGeometry.from_thickness(radius_m, 2 * radius_m / d_over_h)
-    return np.asarray(wave_speed(IsoExp.from_ck(c1, k1, k2), tube, 1.0, P_TABLE_MMHG * thesis.MMHG), float)
+    return np.asarray(wave_speed(IsoExp.from_ck(m.c1_Pa, m.k1_Pa, m.k2), tube, 1.0, P_TABLE_MMHG * MMHG), float)
 
 
 class Impedance:
@@ -88,7 +98,7 @@ class Impedance:
     def wave_speed(self, P: float) -> float:
         if self.c.size == 1:
             return float(self.c[0])
-        return float(np.interp(P / thesis.MMHG, P_TABLE_MMHG, self.c))
+        return float(np.interp(P / MMHG, P_TABLE_MMHG, self.c))
 
     def __call__(self, P: float, A: float) -> float:
         return lumped.characteristic_impedance(self.rho, self.wave_speed(P), A)
@@ -96,28 +106,29 @@ class Impedance:
 
 def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str, float]) -> dict[str, LumpedEnd]:
     """The three :class:`LumpedEnd` of the model, at rest (zero pressure and flow) at t = 0."""
-    mm = thesis.MMHG
+    mm = MMHG
     zc = {}
     for face, r in radii_m.items():
         table = cfg.wave_speed_m_s if cfg.wave_speed_m_s is not None else wave_speed_table(face, r)
         zc[face] = Impedance(cfg.rho, table)
     z0 = {k: zc[k](0.0, areas[k]) for k in zc}
 
-    def ramp(t):
-        return ivc.ramp(t, cfg.t_ramp)
+    def ramped(t):
+        return ramp(t, cfg.t_ramp)
 
-    uv = thesis.uv_compartment(z0["IUV"], cfg.Q0_ml_min * thesis.ML_PER_MIN)
-    her = thesis.her_windkessel(z0["LPV"], cfg.P0_HeR_mmHg * mm)
-    ivc_wk = thesis.ivc_windkessel(z0["DV"], cfg.P0_IVC_mmHg * mm)
+    uv = presets.uv_compartment(z0["IUV"], cfg.Q0_ml_min * ML_PER_MIN)
+    her = presets.her_windkessel(z0["LPV"], cfg.P0_HeR_mmHg * mm)
+    ivc_wk = presets.ivc_windkessel(z0["DV"], cfg.P0_IVC_mmHg * mm)
     q0, p_her = uv.Q0, her.p_out
+    p0w = cfg.ivc_forcing()
 
     def p_ivc(t):
-        return ramp(t) * (cfg.P0_IVC_mmHg + cfg.PA_IVC_mmHg * float(ivc.pw(t - cfg.t_ramp, cfg.period))) * mm
+        return ramped(t) * float(p0w(t - cfg.t_ramp))
 
     ends = {
         "IUV": LumpedEnd(uv, lumped.UVCompartmentState(p=0.0, q=0.0, zc=z0["IUV"], q0=0.0),
-                         forcing=lambda t: ramp(t) * q0, zc=zc["IUV"]),
-        "LPV": LumpedEnd(her, her.state_at(0.0, 0.0, 0.0), forcing=lambda t: ramp(t) * p_her, zc=zc["LPV"]),
+                         forcing=lambda t: ramped(t) * q0, zc=zc["IUV"]),
+        "LPV": LumpedEnd(her, her.state_at(0.0, 0.0, 0.0), forcing=lambda t: ramped(t) * p_her, zc=zc["LPV"]),
         "DV": LumpedEnd(ivc_wk, ivc_wk.state_at(0.0, 0.0, 0.0), forcing=p_ivc, zc=zc["DV"]),
     }
     for e in ends.values():

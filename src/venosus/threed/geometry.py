@@ -36,26 +36,28 @@ from dataclasses import dataclass
 import numpy as np
 
 from venosus.errors import InputError
-from venosus.threed.cases import case_inputs
+from venosus.thesis import INPUTS, case_inputs, table_8_4_row
+
+_CASE2 = table_8_4_row(2).inputs
 
 
 @dataclass(frozen=True)
 class Bifurcation:
     """Geometry parameters, lengths in mm and angles in degrees (names as in the thesis)."""
 
-    D_IUV: float = 6.1
-    D_LPV: float = 3.5
-    D_DVin: float = 1.6
-    D_DVout: float = 2.6
-    L_IUV: float = 35.0
-    L_LPV: float = 7.5
-    L_DV: float = 12.5
-    R0: float = 8.0
-    beta0: float = 75.0
-    alpha0_DV: float = 0.0
-    alpha0_IUV: float = 0.0
-    notch_radius: float = 0.3
-    sample_volume: float = 2.0
+    D_IUV: float = _CASE2["D_IUV_mm"]
+    D_LPV: float = _CASE2["D_LPV_mm"]
+    D_DVin: float = _CASE2["D_DVin_mm"]
+    D_DVout: float = _CASE2["D_DVout_mm"]
+    L_IUV: float = INPUTS.L0_IUV_mm
+    L_LPV: float = INPUTS.L0_LPV_mm
+    L_DV: float = INPUTS.L0_DV_mm
+    R0: float = INPUTS.R0_IUV_mm
+    beta0: float = INPUTS.beta0_IUV_deg
+    alpha0_DV: float = _CASE2["alpha0_DV_deg"]
+    alpha0_IUV: float = _CASE2["alpha0_IUV_deg"]
+    notch_radius: float = 0.3       # a choice (NOTES.md item 8: not given by the thesis)
+    sample_volume: float = INPUTS.sample_volume_mm
     D_isthmus: float | None = None  # built isthmus diameter; None: D_DVin (see calibrate_isthmus)
 
     def __post_init__(self):

@@ -6,9 +6,9 @@ no weight, so the area A is the measure of the lumen cut by the plane. Only the 
 the cut that contains the centre (or, if the centre is outside, the largest part) counts, so a
 section disc that reaches into a neighbouring vessel (the IUV next to the DV isthmus) does not pick
 it up. ``Q = sum (u.n) dA``,
-``Vmax = max (u.n)`` (Eq. 8.3), ``Vmean = Q / A`` (Eq. 8.2) and ``h = Vmean / Vmax`` (Eq. 8.4).
-Cycle means and PIV (Eqs. 8.5-8.8) work on time histories with spline interpolation for the extrema
-(Sec. 8.3.4).
+``Vmax = max (u.n)`` (Eq. 8.3), ``Vmean = Q / A`` (Eq. 8.2) and ``h = Vmean / Vmax`` (Eq. 8.4,
+:func:`venosus.clinical.indices.velocity_coefficient`). Cycle means, h-bar and PIV (Eqs. 8.5-8.8) of
+the recorded histories are :mod:`venosus.clinical` (:mod:`venosus.threed.report`).
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from mpi4py import MPI
+
+from venosus.clinical.indices import velocity_coefficient
 
 
 @dataclass(frozen=True)
@@ -88,35 +90,4 @@ class SectionSampler:
         vmax = float(np.max(un[inside])) if inside.any() else float("nan")
         vmean = Q / self.area if self.area > 0 else float("nan")
         return {"Q": Q, "A": self.area, "Vmax": vmax, "Vmean": vmean,
-                "h": vmean / vmax if vmax > 0 else float("nan")}
-
-
-def cycle_mean(t, y, T: float | None = None) -> float:
-    """Time average over [t0, t0 + T] (Eq. 8.6) by the trapezoidal rule on a cubic spline."""
-    from scipy.interpolate import CubicSpline
-
-    t, y = np.asarray(t, float), np.asarray(y, float)
-    T = t[-1] - t[0] if T is None else T
-    cs = CubicSpline(t, y)
-    return float(cs.integrate(t[-1] - T, t[-1]) / T)
-
-
-def spline_extrema(t, y) -> tuple[float, float]:
-    """(max, min) of a sampled history after cubic-spline interpolation (Sec. 8.3.4)."""
-    from scipy.interpolate import CubicSpline
-
-    cs = CubicSpline(np.asarray(t, float), np.asarray(y, float))
-    tt = np.linspace(t[0], t[-1], 20 * len(t))
-    yy = cs(tt)
-    return float(yy.max()), float(yy.min())
-
-
-def averaged_h(t, Q, A, vmax, T: float | None = None) -> float:
-    """h-bar = Q-bar / (Vmax-bar A-bar) (Eq. 8.5)."""
-    return cycle_mean(t, Q, T) / (cycle_mean(t, vmax, T) * cycle_mean(t, A, T))
-
-
-def piv(t, vmax, T: float | None = None) -> float:
-    """PIV = (max Vmax - min Vmax) / Vmax-bar (Eq. 8.8)."""
-    hi, lo = spline_extrema(t, vmax)
-    return (hi - lo) / cycle_mean(t, vmax, T)
+                "h": velocity_coefficient(vmean, vmax) if vmax > 0 else float("nan")}

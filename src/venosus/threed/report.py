@@ -1,11 +1,12 @@
 """Reduction of a bifurcation CFD run to the Table 8.4 columns, plus figures and history CSV.
 
-Over the last cardiac cycle (period T, samples from its start to its end):
+Over the last cardiac cycle (period T; its samples after its start, closed by periodic splines),
+with the indices of :func:`venosus.clinical.sites.site_indices` (the 1D model's outputs use the same):
 
 * ``Qsplit_DV_IUV`` = mean Q through Gamma_DV / mean Q into Gamma_IUV (Eq. 8.6 means);
 * ``h_X`` = Q-bar / (Vmax-bar A-bar) (Eq. 8.5) at section X; ``h_DVin``, ``Vmax_DVin_cm_s``,
   ``Vmean_DVin_cm_s`` and ``PIV_DVin`` are means over the three DV-inlet sections (2 mm sample
-  volume); ``Vmean`` is Q/A per instant, then cycle-averaged;
+  volume, :func:`venosus.clinical.sites.sample_volume`); ``Vmean`` is Q/A per instant, then cycle-averaged;
 * ``PIV_X`` = (max Vmax - min Vmax) / Vmax-bar (Eq. 8.8) with spline extrema (Sec. 8.3.4);
 * ``DPI_*`` are null: the walls are rigid.
 
@@ -21,15 +22,26 @@ import csv
 
 import numpy as np
 
-from venosus.threed import post
-from venosus.threed.cases import CFD_REFERENCE, case_inputs
+from venosus.clinical.indices import time_average
+from venosus.clinical.sites import SiteIndices, sample_volume, site_indices
+from venosus.thesis import case_inputs, table_8_4
+from venosus.units import ML_PER_MIN
 
 DVIN = ("DVin_0", "DVin_1", "DVin_2")
+SECTIONS = (*DVIN, "DVout", "IUV", "LPV")
+
+
+def thesis_cfd(case: int) -> dict | None:
+    """The thesis' rigid-CFD outputs of ``case`` (Table 8.4, CFD rows: cases 1, 6, 9); None otherwise."""
+    for row in table_8_4("CFD"):
+        if row.case == case:
+            return {k: v for k, v in row.outputs.items() if v is not None}
+    return None
 
 
 def _window(hist, last_start):
-    i0 = max(last_start - 1, 0)
-    return i0, np.asarray(hist["t_s"][i0:], float)
+    """The last cycle: samples ``(t0, t0 + T]`` (the periodic splines close it at its start)."""
+    return last_start, np.asarray(hist["t_s"][last_start:], float)
 
 
 def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict:
@@ -38,38 +50,36 @@ def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict
     def arr(key):
         return np.asarray(hist[key][i0:], float)
 
-    T = t[-1] - t[0]
-    sec = {}
-    for name in ("DVin_0", "DVin_1", "DVin_2", "DVout", "IUV", "LPV"):
-        Q, A, vmax = arr(f"{name}_Q"), arr(f"{name}_A"), arr(f"{name}_Vmax")
-        sec[name] = {"h": post.averaged_h(t, Q, A, vmax, T), "Vmax": post.cycle_mean(t, vmax, T),
-                     "Vmean": post.cycle_mean(t, Q / A, T), "PIV": post.piv(t, vmax, T),
-                     "Q_ml_min": post.cycle_mean(t, Q, T) * 6e7, "A_mm2": float(np.mean(A)) * 1e6}
-    q_dv = post.cycle_mean(t, arr("Q_DV_ml_min"), T)
-    q_iuv = -post.cycle_mean(t, arr("Q_IUV_ml_min"), T)
-    q_lpv = post.cycle_mean(t, arr("Q_LPV_ml_min"), T)
+    def face_mean(key):
+        return time_average(t, arr(key), period)
 
-    def dvin(q):
-        return float(np.mean([sec[s][q] for s in DVIN]))
+    sec: dict[str, SiteIndices] = {name: site_indices(t, arr(f"{name}_Q"), arr(f"{name}_A"), arr(f"{name}_Vmax"),
+                                                      period) for name in SECTIONS}
+    dvin = sample_volume([sec[s] for s in DVIN])
+    q_dv = face_mean("Q_DV_ml_min")
+    q_iuv = -face_mean("Q_IUV_ml_min")
+    q_lpv = face_mean("Q_LPV_ml_min")
 
     out = {"case": case, "model": "CFD", **case_inputs(case)}
     out.update({"D_LPV_mm": geom.D_LPV, "D_DVin_mm": geom.D_DVin, "D_DVout_mm": geom.D_DVout, "D_IUV_mm": geom.D_IUV})
     out.update({
         "Qsplit_DV_IUV": q_dv / q_iuv,
-        "h_LPV": sec["LPV"]["h"], "h_DVin": dvin("h"), "h_DVout": sec["DVout"]["h"], "h_IUV": sec["IUV"]["h"],
-        "Vmax_DVin_cm_s": 100 * dvin("Vmax"), "Vmax_DVout_cm_s": 100 * sec["DVout"]["Vmax"],
-        "Vmean_DVin_cm_s": 100 * dvin("Vmean"), "Vmean_DVout_cm_s": 100 * sec["DVout"]["Vmean"],
-        "PIV_DVin": dvin("PIV"), "PIV_DVout": sec["DVout"]["PIV"], "DPI_DVin": None, "DPI_DVout": None,
+        "h_LPV": sec["LPV"].h, "h_DVin": dvin.h, "h_DVout": sec["DVout"].h, "h_IUV": sec["IUV"].h,
+        "Vmax_DVin_cm_s": 100 * dvin.Vmax, "Vmax_DVout_cm_s": 100 * sec["DVout"].Vmax,
+        "Vmean_DVin_cm_s": 100 * dvin.Vmean, "Vmean_DVout_cm_s": 100 * sec["DVout"].Vmean,
+        "PIV_DVin": dvin.PIV, "PIV_DVout": sec["DVout"].PIV, "DPI_DVin": None, "DPI_DVout": None,  # rigid walls
     })
+    sections = {name: {"h": ix.h, "Vmax": ix.Vmax, "Vmean": ix.Vmean, "PIV": ix.PIV, "Q_ml_min": ix.Q / ML_PER_MIN,
+                       "A_mm2": ix.A * 1e6} for name, ix in sec.items()}
     out["extra"] = {
         "Q_IUV_ml_min": q_iuv, "Q_DV_ml_min": q_dv, "Q_LPV_ml_min": q_lpv,
         "mass_balance_rel": (q_iuv - q_dv - q_lpv) / q_iuv,
-        "P_IUV_mmHg": post.cycle_mean(t, arr("P_IUV_mmHg"), T), "P_DV_mmHg": post.cycle_mean(t, arr("P_DV_mmHg"), T),
-        "P_LPV_mmHg": post.cycle_mean(t, arr("P_LPV_mmHg"), T),
-        "D_DVin_sections_mm": float(np.mean([np.sqrt(4 * sec[s]["A_mm2"] / np.pi) for s in DVIN])),
-        "sections": sec, "period_s": period, "window_s": [float(t[0]), float(t[-1])],
+        "P_IUV_mmHg": face_mean("P_IUV_mmHg"), "P_DV_mmHg": face_mean("P_DV_mmHg"),
+        "P_LPV_mmHg": face_mean("P_LPV_mmHg"),
+        "D_DVin_sections_mm": float(np.mean([sec[s].D for s in DVIN])) * 1e3,
+        "sections": sections, "period_s": period, "window_s": [float(t[0]), float(t[-1])],
         "max_nonlinear_iterations": int(max(hist["iterations"])),
-        "thesis_CFD": CFD_REFERENCE.get(case),
+        "thesis_CFD": thesis_cfd(case),
     }
     return out
 
@@ -108,7 +118,8 @@ def figures(out, hist, last_start, samplers, profiles, summary) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    i0, t = _window(hist, last_start)
+    i0 = max(last_start - 1, 0)  # the profiles are stored from the cycle's start point on
+    t = np.asarray(hist["t_s"][i0:], float)
     vmax = np.asarray(hist["DVin_0_Vmax"][i0:], float)
     inst = instants(t, vmax)
     summary["extra"]["instants_s"] = inst

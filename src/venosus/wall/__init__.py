@@ -7,7 +7,7 @@
 - :mod:`~venosus.wall.pressure_area`: compliance (Eq. 7.1), wave speed (Eq. 7.2), exponential law
   (Eq. 7.3) and :func:`~venosus.wall.pressure_area.tabulated_law` for the 1D solver
 - :mod:`~venosus.wall.models`: model names and parameter spellings of the CLI and params.json
-- :mod:`~venosus.wall.cli`: ``venosus wall inflate | fit | pwv``
+- :mod:`~venosus.cli.wall`: ``venosus wall inflate | fit | pwv``
 
 Parameter fitting lives in :mod:`venosus.fitting`.
 """

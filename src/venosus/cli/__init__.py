@@ -1,0 +1,61 @@
+"""The ``venosus`` command line: one subcommand per part.
+
+Each part registers its own subcommands from ``venosus.<part>.cli`` (a ``register(subparsers)``
+function); this module only dispatches and turns :class:`~venosus.errors.VenosusError` into a
+one-line message with a non-zero exit status, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from venosus import __version__
+from venosus.errors import VenosusError
+
+#: (subcommand, module providing ``register``); a part whose module is absent is skipped.
+PARTS = (
+    ("oned", "venosus.cli.oned"),
+    ("wall", "venosus.cli.wall"),
+    ("fetal", "venosus.cli.fetal"),
+    ("doppler", "venosus.cli.doppler"),
+    ("dv", "venosus.cli.dv"),
+    ("demo", "venosus.cli.demo"),
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="venosus", description="venosus: biomechanics of fetal veins (Leinan 2012), one command per part")
+    parser.add_argument("--version", action="version", version=f"venosus {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, module in PARTS:
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name and module.startswith(exc.name):
+                continue  # that part is not installed in this build
+            raise
+        mod.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except VenosusError as exc:
+        print(f"venosus {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"venosus {args.command}: interrupted; results written so far are kept", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,156 @@
+"""``venosus dv``: meshes, verification and CFD of the IUV / DV / LPV bifurcation (chapter 8).
+
+Only argparse lives here; DOLFINx and gmsh are imported inside the handlers, so that ``venosus``
+works without the 3D stack installed.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+
+from venosus.errors import InputError
+from venosus.io.schema import check_number
+
+
+def _geometry(args):
+    from venosus.threed.geometry import Bifurcation
+
+    return Bifurcation.from_case(args.case, **_overrides(args))
+
+
+def _overrides(args) -> dict[str, float]:
+    overrides = {}
+    for item in args.set or []:
+        if "=" not in item:
+            raise InputError(f"--set expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        try:
+            overrides[k.strip()] = float(v)
+        except ValueError:
+            raise InputError(f"--set {k}: {v!r} is not a number") from None
+    return overrides
+
+
+def _mesh(args) -> int:
+    from mpi4py import MPI
+
+    from venosus.threed import mesh
+
+    comm = MPI.COMM_WORLD
+    geom, calibration = mesh.calibrated(comm, _geometry(args))
+    data, facts = mesh.bifurcation_mesh(comm, geom, args.grid, wall=args.wall)
+    out = pathlib.Path(args.out)
+    if comm.rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+    comm.barrier()
+    name = "bifurcation_wall" if args.wall else "bifurcation"
+    mesh.write_xdmf(out / f"case{args.case}_grid{args.grid}_{name}.xdmf", data)
+    if comm.rank == 0:
+        print(f"case {args.case} grid {args.grid}: {facts['cells']} cells (fluid), "
+              f"quality minSICN min {facts['quality_min']:.3f} mean {facts['quality_mean']:.3f}")
+        if args.wall:
+            total = data.mesh.topology.index_map(3).size_global
+            print(f"wall solid: {total - facts['cells']} cells (conforming, cell tag 2)")
+        print(f"isthmus diameter {geom.isthmus_diameter:.3f} mm (sample-volume mean diameter D_DVin "
+              f"{geom.D_DVin:.3f} mm)")
+        (out / "mesh.json").write_text(json.dumps({"case": args.case, "grid": args.grid, **facts,
+                                                   "D_isthmus_mm": geom.isthmus_diameter,
+                                                   "isthmus_calibration": calibration}, indent=2))
+    return 0
+
+
+def _pipe(args) -> int:
+    from mpi4py import MPI
+
+    from venosus.threed import pipe
+
+    comm = MPI.COMM_WORLD
+    case = pipe.PipeCase(h=args.h * 1e-3)
+    if args.steady:
+        res = pipe.run_steady(comm, case, solver=args.solver)
+    else:
+        res = pipe.run_womersley(comm, case, args.steps_per_period, args.periods, solver=args.solver)
+    out = pathlib.Path(args.out)
+    if comm.rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "summary.json").write_text(json.dumps(res, indent=2))
+        print(f"pipe {res['case']}: {res['cells']} cells, h = {res['h']:.4f} (exact {res['h_exact']:.4f}, "
+              f"err {res['err_h']:.2e}), dp = {res['dp_Pa']:.4f} Pa (exact {res['dp_exact_Pa']:.4f}, "
+              f"err {res['err_dp']:.2e})")
+    return 0
+
+
+def _cfd(args) -> int:
+    from mpi4py import MPI
+
+    from venosus.threed import cfd
+
+    from venosus.lumped.forcing import load
+
+    _geometry(args)  # validates --case and --set before any meshing
+    if args.ivc_waveform:
+        load(args.ivc_waveform)  # a bad table is refused before any meshing
+    check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0)
+    cfg = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
+                        solver=args.solver, wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
+                        fields_every=args.fields_every, ivc_waveform=args.ivc_waveform or "",
+                        A_wave_extra_mmHg=args.a_wave_extra_mmhg)
+    comm = MPI.COMM_WORLD
+    res = cfd.run(comm, cfg, pathlib.Path(args.out), log=lambda m: print(m, flush=True))
+    if comm.rank == 0:
+        ref = res["extra"]["thesis_CFD"] or {}
+        for key in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "h_DVout", "h_LPV", "h_IUV", "PIV_DVout"):
+            thesis = f" (thesis CFD {ref[key]:.2f})" if key in ref else ""
+            print(f"{key} = {res[key]:.3f}{thesis}")
+        print(f"{res['timing']['seconds_per_cycle']:.1f} s per cardiac cycle on {comm.size} rank(s)")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("dv", help="3D model of the IUV/DV/LPV bifurcation (thesis chapter 8)")
+    dv = p.add_subparsers(dest="dv_command", metavar="SUBCOMMAND")
+
+    m = dv.add_parser("mesh", help="mesh a Table 8.4 case (XDMF for ParaView)")
+    m.add_argument("--case", type=int, default=2)
+    m.add_argument("--grid", type=int, default=2, help="grid level 1-4 (Table 8.5)")
+    m.add_argument("--out", default="dv_mesh")
+    m.add_argument("--wall", action="store_true", help="also mesh the wall solid (conforming)")
+    m.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="override a geometry parameter (mm / deg), e.g. notch_radius=0.5")
+    m.set_defaults(func=_mesh)
+
+    q = dv.add_parser("pipe", help="verification: Poiseuille / Womersley flow in a tube with a lumped outlet")
+    g = q.add_mutually_exclusive_group(required=True)
+    g.add_argument("--steady", action="store_true")
+    g.add_argument("--womersley", action="store_true")
+    q.add_argument("--h", type=float, default=0.6, help="mesh size in mm (tube R = 1.5 mm, L = 10 mm)")
+    q.add_argument("--steps-per-period", type=int, default=80)
+    q.add_argument("--periods", type=float, default=1.0)
+    q.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="direct")
+    q.add_argument("--out", default="dv_pipe")
+    q.set_defaults(func=_pipe)
+
+    c = dv.add_parser("cfd", help="rigid-wall CFD of a Table 8.4 case with lumped ends (summary.json, figures, XDMF)")
+    c.add_argument("--case", type=int, default=1)
+    c.add_argument("--grid", type=int, default=2)
+    c.add_argument("--cycles", type=int, default=3, help="cardiac cycles after the ramp (0.43 s each)")
+    c.add_argument("--ramp", type=float, default=0.2, help="initialisation ramp (s)")
+    c.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="lagged",
+                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (fastest, default); direct: LU every "
+                        "iteration; krylov: FGMRES + Schur field split")
+    c.add_argument("--wave-speed", type=float, default=None,
+                   help="constant wave speed (m/s) for Zc = rho c / A; default: tube model of Table 8.2")
+    c.add_argument("--ivc-waveform", metavar="FILE", default="",
+                   help="CSV table t_over_T,PW replacing the built-in IVC waveform PW(t) of Eq. 8.22 (the "
+                        "1D scenarios' ivc_waveform)")
+    c.add_argument("--a-wave-extra-mmhg", type=float, default=0.0, metavar="MMHG",
+                   help="extra height of the IVC A wave in mmHg (raised end-diastolic pressure; the 1D "
+                        "scenarios' A_wave_extra_mmHg)")
+    c.add_argument("--fields-every", type=int, default=4, help="XDMF output every N steps of the last cycle (0: none)")
+    c.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="override a geometry parameter (mm / deg), e.g. notch_radius=0.5")
+    c.add_argument("--out", default="dv_cfd")
+    c.set_defaults(func=_cfd)
+
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

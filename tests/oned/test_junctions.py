@@ -37,7 +37,7 @@ def test_four_vessel_diverging_junction():
     ends = [("a", "outlet"), ("b", "inlet"), ("c", "inlet"), ("d", "inlet")]
     m, h = _check_along_run(sim, ends, 0.6)
     assert m < 1e-10 and h < 1e-10
-    assert sim.fval[4] <= 1e-11  # the Newton residual reached its tolerance at every solve
+    assert sim.status.junction_residual_max <= 1e-11  # the Newton residual reached its tolerance at every solve
 
 
 def test_converging_and_mixed_junctions():

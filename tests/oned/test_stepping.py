@@ -161,16 +161,30 @@ def test_periodic_signals_with_different_periods_need_solver_period():
 
 
 def test_step_status_names_the_kernel_slots():
-    from venosus.oned import stepper
+    from venosus.oned.status import OK, StepStatus
 
-    fresh = stepper.StepStatus()
-    assert (fresh.code, fresh.steps, fresh.dt_min, fresh.dt_max) == (stepper.OK, 0, np.inf, 0.0)
+    fresh = StepStatus()
+    assert (fresh.code, fresh.steps, fresh.dt_min, fresh.dt_max) == (OK, 0, np.inf, 0.0)
     sim = build(bifurcation(51))
     res = sim.run(t_end=0.05)
     s = sim.status
-    assert s.code == stepper.OK and s.steps == res.summary["steps"] > 0
+    assert s.code == OK and s.steps == res.summary["steps"] > 0
     assert s.dt_min == res.summary["dt_min"] <= s.dt_max == res.summary["dt_max"]
     assert s.junction_iterations_max == res.summary["junction_newton_max_iterations"]
     assert s.junction_residual_max == res.summary["junction_residual_max"] <= 1e-11
     s.reset_run_statistics()
     assert (s.dt_min, s.dt_max, s.junction_iterations_max, s.junction_residual_max) == (np.inf, 0.0, 0, 0.0)
+
+
+def test_tabulated_adapts_the_wall_table_exactly():
+    """The 1D law built from venosus.wall's neutral table reproduces its nodes (PCHIP interpolates them)."""
+    from venosus.oned.wall_laws import Tabulated
+    from venosus.wall.materials import IsoExp
+    from venosus.wall.pressure_area import tabulated_law
+    from venosus.wall.tube import TubeGeometry
+
+    table = tabulated_law(IsoExp(a1=1320.5, a2=702.1, a3=5.55), TubeGeometry.from_ratio(1.82e-3, 7.0), 1.0,
+                          (0.0, 2000.0), n=33)
+    law = Tabulated.from_table(table)
+    assert law.source == table.source
+    assert np.allclose(law.areas, table.area, rtol=0, atol=0) and np.allclose(law.pressures, table.pressure, rtol=0, atol=0)

@@ -173,7 +173,9 @@ def test_grid_scale_log_spacing_strings_integers_and_fixed_parameters(tmp_path):
                               "grid": {"D_DVin_mm": {"scale": [0.5, 1.0]},
                                        "C_HeR_ml_mmHg": {"from": 1, "to": 100, "steps": 3, "spacing": "log"},
                                        "uv_model": ["compartment", "cord"], "max_cycles": [10, 20.0]}})
-    base = sw._base_case("case6", None)
+    from venosus.sweep.spec import base_case
+
+    base = base_case("case6", None)
     assert spec.base.nodes_per_mm == 2.0 and spec.fixed == (("nodes_per_mm", 2.0),)
     assert dict(spec.grid)["D_DVin_mm"] == (0.5 * base.D_DVin_mm, base.D_DVin_mm)
     assert dict(spec.grid)["C_HeR_ml_mmHg"] == (1.0, 10.0, 100.0)

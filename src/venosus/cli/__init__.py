@@ -1,7 +1,7 @@
 """The ``venosus`` command line: one subcommand per part.
 
-Each part registers its own subcommands from ``venosus.<part>.cli`` (a ``register(subparsers)``
-function); this module only dispatches and turns :class:`~venosus.errors.VenosusError` into a
+Each part's subcommands live in ``venosus.cli.<part>`` (a ``register(subparsers)`` function): the
+command line is the top of the data flow and may use every part. This module only dispatches and turns :class:`~venosus.errors.VenosusError` into a
 one-line message with a non-zero exit status, never a traceback.
 """
 

@@ -45,7 +45,7 @@ def summary_table(fres):
     """A rich table of the clinical outputs next to the values of the case's thesis Table 8.4 row."""
     from rich.table import Table
 
-    from venosus.report.data import COMPARED_OUTPUTS, LABELS, _digits, comparison_rows, reference_source
+    from venosus.report.data import COMPARED_OUTPUTS, LABELS, digits, comparison_rows, reference_source
 
     rows = comparison_rows(fres)
     if rows:
@@ -57,7 +57,7 @@ def summary_table(fres):
                       ("model - thesis", "right"), ("relative", "right")):
         table.add_column(col, justify=just)
     for r in rows:
-        d = _digits(r["unit"], r["key"])
+        d = digits(r["unit"], r["key"])
         if r["shared_input"]:
             diff, rel = "[dim]input[/dim]", ""
         else:
@@ -67,7 +67,7 @@ def summary_table(fres):
         for key in COMPARED_OUTPUTS:
             if key in fres.outputs:
                 unit = LABELS[key][1]
-                table.add_row(key, unit, f"{fres.outputs[key]:.{_digits(unit, key)}f}", "[dim]-[/dim]", "", "")
+                table.add_row(key, unit, f"{fres.outputs[key]:.{digits(unit, key)}f}", "[dim]-[/dim]", "", "")
     o = fres.outputs
     for key, unit in (("Q_DVin_ml_min", "ml/min"), ("portocaval_gradient_mmHg", "mmHg")):
         if key in o:

@@ -47,11 +47,11 @@ def _text(ref: str) -> tuple[str, str, Path | None]:
 
 def load_scenario(ref: str) -> FetalCase:
     """A case from a scenario file path or a built-in scenario name."""
-    from venosus.oned.config import load_yaml
+    from venosus.io.yaml_file import load_yaml
 
     text, source, base_dir = _text(ref)
     if base_dir is not None:
-        data = load_yaml(Path(ref))
+        data = load_yaml(Path(ref), "scenario file")
     else:
         import yaml
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from venosus.errors import ConvergenceError, InputError, StabilityError
-from venosus.oned import stepper
+from venosus.oned import status, stepper
 from venosus.oned.assembly import assemble
 from venosus.oned.junctions import JUNCTION_MAXIT, JUNCTION_TOL
 from venosus.oned.kernels import area_from_pressure, update_pressure
@@ -55,7 +55,7 @@ class Simulation:
             a.bc_state[b, 1] = self.p[i]
             a.bc_state[b, 2] = stepper.signal_value(a.bc_sig_kind[b], a.sig_data, a.bc_sig_off[b], 0.0)
         self.t = 0.0
-        self.status = stepper.StepStatus()
+        self.status = status.StepStatus()
         self._failed = False
         self._probe_nodes = self._locate_probes()
         self._pi = np.array([i for i, _ in self._probe_nodes.values()], dtype=np.int64)
@@ -92,16 +92,6 @@ class Simulation:
     @property
     def nodes(self) -> int:
         return int(self.a.off[-1])
-
-    @property
-    def info(self) -> np.ndarray:
-        """The raw integer status array (slots ``stepper.I_*``); prefer :attr:`status`."""
-        return self.status.info
-
-    @property
-    def fval(self) -> np.ndarray:
-        """The raw float status array (slots ``stepper.F_*``); prefer :attr:`status`."""
-        return self.status.fval
 
     # -- state queries -------------------------------------------------------------------------------
     def sample(self) -> dict[str, tuple[float, float, float]]:
@@ -141,30 +131,30 @@ class Simulation:
             a.bc_sig_off, a.sig_data, a.bc_vol, a.j_off, a.j_vessel, a.j_side, a.j_dx, self.net.blood.density,
             a.deltas, a.frics, o.cfl, o.dt or 0.0, o.characteristic_passes, self.t, t_stop, max_steps,
             self.status.info, self.status.fval, self._pi, self._pw, out_t, out_rows, out_k)
-        if self.status.code != stepper.OK:
+        if self.status.code != status.OK:
             self._failed = True
             self._raise()
 
     def _raise(self) -> None:
         s = self.status
         code, v, node, k, t, val = s.code, s.vessel, s.node, s.junction, s.time, s.value
-        name = self.net.vessels[v].name if code in (stepper.NAN_OR_AREA, stepper.SUPERSONIC,
-                                                     stepper.INVERSION) else ""
+        name = self.net.vessels[v].name if code in (status.NAN_OR_AREA, status.SUPERSONIC,
+                                                     status.INVERSION) else ""
         s.clear()
-        if code == stepper.JUNCTION:
+        if code == status.JUNCTION:
             ends = ", ".join(map(str, self.net.junctions[k]))
             raise ConvergenceError(f"junction {k} [{ends}]: Newton did not converge at t = {t:.6g} s "
                                    f"(scaled residual {val:.3g} > {JUNCTION_TOL:g} after at most "
                                    f"{JUNCTION_MAXIT} safeguarded iterations)", residual=val)
-        if code == stepper.CFL:
+        if code == status.CFL:
             v, node = self._fastest_node()
             raise StabilityError(f"vessel '{self.net.vessels[v].name}', node {node}: CFL number {val:.3g} > 1 "
                                  f"at t = {t:.6g} s with the fixed time step dt = {self.options.dt:g} s: "
                                  f"reduce solver.dt or drop it to use solver.cfl")
-        if code == stepper.SUPERSONIC:
+        if code == status.SUPERSONIC:
             raise StabilityError(f"vessel '{name}', node {node}: flow became supercritical "
                                  f"(|v| >= wave speed) at t = {t:.6g} s")
-        if code == stepper.INVERSION:
+        if code == status.INVERSION:
             raise StabilityError(f"vessel '{name}', node {node}: pressure {val:.6g} Pa at t = {t:.6g} s "
                                  f"has no positive area under the wall law")
         raise StabilityError(f"vessel '{name}', node {node}: non-positive area or NaN "

@@ -4,20 +4,7 @@
 ``off[v]..off[v+1]-1``) so that one call advances many steps without returning to Python.
 
 :func:`advance` stops at the first step that reaches ``t_stop``, or at the first problem; the state
-arrays then still hold the last good step. It reports through two arrays, ``info`` (int64) and
-``fval`` (float), whose slots are named by the constants below; :class:`StepStatus` holds them::
-
-    I_STATUS             stop code: OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC or INVERSION
-    I_VESSEL, I_NODE     vessel and node (within the vessel) of a stop on a vessel
-    I_JUNCTION           junction of a JUNCTION stop
-    I_STEPS              steps taken, summed over calls
-    I_JUNCTION_ITERS     most Newton iterations of any junction solve       (run statistic)
-    F_TIME               time of the stop (of the failed step, or the last good one)
-    F_VALUE              the offending value: A, p, CFL number or Newton residual
-    F_DT_MIN, F_DT_MAX   smallest and largest time step (start: inf, 0)    (run statistics)
-    F_JUNCTION_RESIDUAL  largest final scaled junction residual             (run statistic)
-
-The location, time and value slots are written only on a stop; the others accumulate.
+arrays then still hold the last good step. It reports through the two arrays of :class:`venosus.oned.status.StepStatus`.
 """
 
 from __future__ import annotations
@@ -32,43 +19,9 @@ from venosus.oned.junctions import solve_junction
 from venosus.oned.kernels import (accept_vessel, area_from_pressure, cfl_rate, characteristics,
                                   maccormack_interior, outgoing_increment, pressure)
 from venosus.oned.signals import CONSTANT, FOURIER, GAUSSIAN
-
-OK, NAN_OR_AREA, JUNCTION, CFL, SUPERSONIC, INVERSION = 0, 1, 2, 3, 4, 5
-I_STATUS, I_VESSEL, I_NODE, I_JUNCTION, I_STEPS, I_JUNCTION_ITERS, N_INFO = 0, 1, 2, 3, 4, 5, 6
-F_TIME, F_VALUE, F_DT_MIN, F_DT_MAX, F_JUNCTION_RESIDUAL, N_FVAL = 0, 1, 2, 3, 4, 5
-
-
-class StepStatus:
-    """The ``info``/``fval`` arrays of :func:`advance` (pass ``status.info, status.fval``), by name."""
-
-    def __init__(self) -> None:
-        self.info = np.zeros(N_INFO, dtype=np.int64)
-        self.fval = np.zeros(N_FVAL)
-        self.fval[F_DT_MIN] = np.inf
-
-    def reset_run_statistics(self) -> None:
-        """Restart the per-run statistics (time-step range, junction iterations and residual)."""
-        self.fval[F_DT_MIN], self.fval[F_DT_MAX], self.fval[F_JUNCTION_RESIDUAL] = np.inf, 0.0, 0.0
-        self.info[I_JUNCTION_ITERS] = 0
-
-    def clear(self) -> None:
-        """Reset the stop code to OK (the location, time and value of the last stop stay)."""
-        self.info[I_STATUS] = OK
-
-    code = property(lambda self: int(self.info[I_STATUS]), doc="Stop code (OK when none).")
-    vessel = property(lambda self: int(self.info[I_VESSEL]), doc="Vessel of the stop.")
-    node = property(lambda self: int(self.info[I_NODE]), doc="Node of the stop, within its vessel.")
-    junction = property(lambda self: int(self.info[I_JUNCTION]), doc="Junction of a JUNCTION stop.")
-    steps = property(lambda self: int(self.info[I_STEPS]), doc="Steps taken, over all calls.")
-    junction_iterations_max = property(lambda self: int(self.info[I_JUNCTION_ITERS]),
-                                       doc="Most Newton iterations of a junction solve this run.")
-    time = property(lambda self: float(self.fval[F_TIME]), doc="Time of the stop.")
-    value = property(lambda self: float(self.fval[F_VALUE]), doc="The offending value of the stop.")
-    dt_min = property(lambda self: float(self.fval[F_DT_MIN]), doc="Smallest time step this run.")
-    dt_max = property(lambda self: float(self.fval[F_DT_MAX]), doc="Largest time step this run.")
-    junction_residual_max = property(lambda self: float(self.fval[F_JUNCTION_RESIDUAL]),
-                                     doc="Largest final scaled junction residual this run.")
-
+from venosus.oned.status import (CFL, F_DT_MAX, F_DT_MIN, F_JUNCTION_RESIDUAL, F_TIME, F_VALUE, I_JUNCTION,
+                                 I_JUNCTION_ITERS, I_NODE, I_STATUS, I_STEPS, I_VESSEL, INVERSION, JUNCTION,
+                                 NAN_OR_AREA, SUPERSONIC)
 
 @njit(cache=True, error_model="numpy")
 def signal_value(kind, data, off, t):

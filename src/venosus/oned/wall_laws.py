@@ -123,6 +123,13 @@ class Tabulated:
     _p: np.ndarray = field(init=False, repr=False, compare=False)
     _dp: np.ndarray = field(init=False, repr=False, compare=False)
 
+    @classmethod
+    def from_table(cls, table) -> "Tabulated":
+        """The law of a neutral A(p) table with ``area``, ``pressure`` and ``source`` attributes
+        (:class:`venosus.wall.pressure_area.TabulatedLaw`)."""
+        return cls(areas=tuple(float(a) for a in table.area), pressures=tuple(float(x) for x in table.pressure),
+                   source=table.source)
+
     def __post_init__(self):
         from scipy.interpolate import PchipInterpolator
 

@@ -41,7 +41,7 @@ LABELS = {
 }
 
 
-def _digits(unit: str, key: str = "") -> int:
+def digits(unit: str, key: str = "") -> int:
     return 1 if unit == "cm/s" else 3 if key.startswith("DPI") else 2
 
 

@@ -12,7 +12,7 @@ import html
 import numpy as np
 
 from venosus.fetal.case import FetalCase
-from venosus.report.data import COMPARED_OUTPUTS, LABELS, SITES, _digits
+from venosus.report.data import COMPARED_OUTPUTS, LABELS, SITES, digits
 
 SITE_NAMES = {"DVin": "DV inlet (isthmus, 2 mm sample volume)", "DVout": "DV outlet",
               "IUV": "intra-abdominal umbilical vein (midpoint)", "LPV": "left portal vein (midpoint)"}
@@ -68,7 +68,7 @@ def comparison_table(rows, case: FetalCase, outputs: dict) -> str:
             if key not in outputs:
                 continue
             desc, unit = LABELS[key]
-            d = _digits(unit, key)
+            d = digits(unit, key)
             out.append(f'<tr><td class="l"><code>{html.escape(key)}</code></td>'
                        f'<td class="l">{html.escape(desc)}</td><td>{html.escape(unit)}</td>'
                        f'<td>{fmt(outputs[key], d)}</td><td class="muted">no thesis row</td></tr>')
@@ -78,7 +78,7 @@ def comparison_table(rows, case: FetalCase, outputs: dict) -> str:
            f'<th>1D model</th><th>thesis FSI<br>(Table 8.4 case {n})</th><th>difference<br>(model &minus; '
            'thesis)</th><th>relative<br>difference</th></tr>']
     for r in rows:
-        d = _digits(r["unit"], r["key"])
+        d = digits(r["unit"], r["key"])
         if r["shared_input"]:
             diff = rel = '<span class="muted">input</span>'
         else:

@@ -21,8 +21,6 @@ from venosus.fetal.outputs import ML_MIN, site_history, thesis_reference
 from venosus.report.plots import FIGURES
 from venosus.report.data import (SITES, changed_parameters, ivc_end_drop, reference_source,
                                        thesis_input_differences)
-# the names importers took from this module before report_data existed
-from venosus.report.data import COMPARED_OUTPUTS, LABELS, _digits, comparison_rows  # noqa: F401
 from venosus.report.html import render_html
 from venosus.io.results import write_json
 from venosus.units import MMHG

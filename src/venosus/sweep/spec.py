@@ -44,7 +44,7 @@ import numpy as np
 from venosus.errors import InputError
 from venosus.fetal.case import FIELD_NAMES, FetalCase, case_from_mapping
 from venosus.fetal.outputs import OUTPUT_NAMES  # the names clinical_outputs writes
-from venosus.sweep.sampling import parse_distribution
+from venosus.sweep.distributions import parse_distribution
 from venosus.sweep.wall_spread import WallSpread, parse_wall_spread
 from venosus.io.schema import Section, check_number, suggest
 
@@ -98,12 +98,12 @@ class SweepSpec:
 
 def load_sweep(path: str | Path) -> SweepSpec:
     """Read and check a sweep file (strict: unknown keys are errors naming the nearest valid key)."""
-    from venosus.oned.config import load_yaml
+    from venosus.io.yaml_file import load_yaml
 
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such sweep file")
-    return parse_sweep(load_yaml(path), str(path), path.parent)
+    return parse_sweep(load_yaml(path, "sweep file"), str(path), path.parent)
 
 
 def builtin_sweeps() -> list[str]:
@@ -120,7 +120,7 @@ def builtin_sweep_path(name: str) -> Path:
     return Path(str(resources.files("venosus").joinpath(f"data/sweeps/{name}.yaml")))
 
 
-def _base_case(ref: str, base_dir: Path | None) -> FetalCase:
+def base_case(ref: str, base_dir: Path | None) -> FetalCase:
     from venosus.fetal.scenarios import load_scenario
 
     p = Path(ref)
@@ -144,7 +144,7 @@ def parse_sweep(data, source: str, base_dir: Path | None = None) -> SweepSpec:
     description = s.string("description", "")
     base_ref = s.string("base", "reference")
     try:
-        base = _base_case(base_ref, base_dir)
+        base = base_case(base_ref, base_dir)
     except InputError as exc:
         raise InputError(f"{source}: base: {exc}") from None
     fixed = ()

@@ -6,7 +6,8 @@
 * Bramwell-Hill wave speed c = sqrt(A / (rho C)) (Eq. 7.2), rho = 1060 kg/m^3 (Sec. 8.2.2);
 * the exponential law p = p_s exp(b (A/A_s - 1)) with p_s = 5 mmHg (Eq. 7.3), fitted by least
   squares in pressure (both b and A_s free);
-* :func:`tabulated_law`: a table (area, pressure) for the 1D solver, ``venosus.oned.wall_laws.Tabulated``.
+* :func:`tabulated_law`: a table (area, pressure, compliance) that the 1D solver adapts
+  (``venosus.oned.wall_laws.Tabulated.from_table``).
 """
 
 from __future__ import annotations
@@ -111,14 +112,14 @@ def fit_exponential_law(p, A, *, ps: float = P_STANDARD) -> ExponentialLaw:
 
 @dataclass(frozen=True)
 class TabulatedLaw:
-    """A(p) table for the 1D solver: increasing ``area`` (m^2) and ``pressure`` (Pa), the exact
-    compliance dA/dp at the nodes, and ``tabulated`` (a ``venosus.oned.wall_laws.Tabulated`` when
-    that module is importable, else None)."""
+    """A(p) table in a neutral form: increasing ``area`` (m^2) and ``pressure`` (Pa), the exact
+    compliance dA/dp at the nodes, and ``source`` (where it came from). The 1D solver adapts it with
+    :meth:`venosus.oned.wall_laws.Tabulated.from_table`."""
 
     area: np.ndarray
     pressure: np.ndarray
     compliance: np.ndarray
-    tabulated: object | None
+    source: str
 
 
 def tabulated_law(model: Material, geometry: TubeGeometry, lambda_z: float,
@@ -145,12 +146,5 @@ def tabulated_law(model: Material, geometry: TubeGeometry, lambda_z: float,
     if p0 < 0.0 < p1 and not np.any(p_nodes == 0.0):
         p_nodes = np.sort(np.append(p_nodes, 0.0))
     pa = pressure_area(model, geometry, lambda_z, p_nodes)
-    tab = None
-    try:
-        from venosus.oned.wall_laws import Tabulated
-    except ImportError:
-        Tabulated = None
-    if Tabulated is not None:
-        tab = Tabulated(areas=tuple(float(a) for a in pa.A), pressures=tuple(float(x) for x in pa.p),
+    return TabulatedLaw(area=pa.A, pressure=pa.p, compliance=pa.C,
                         source=source or f"venosus.wall {type(model).__name__}")
-    return TabulatedLaw(area=pa.A, pressure=pa.p, compliance=pa.C, tabulated=tab)

@@ -115,9 +115,8 @@ def _number(src: str, lineno: int, column: str, field: str, expected: str) -> fl
     try:
         v = float(field)
     except ValueError:
-        raise InputError(f"{src}: row {lineno}, column '{column}': {field.strip()!r} is not a number "
-                         f"(expected {expected})") from None
-    if not math.isfinite(v):
-        raise InputError(f"{src}: row {lineno}, column '{column}': {field.strip()!r} is not finite "
-                         f"(expected {expected})")
+        v = None
+    if v is None or not math.isfinite(v):
+        what = "is not a number" if v is None else "is not finite"
+        raise InputError(f"{src}: row {lineno}, column '{column}': {field.strip()!r} {what} (expected {expected})")
     return v

@@ -98,17 +98,8 @@ class Material:
 
     def energy_principal(self, c):
         c, I1, fib, I4 = self._principal_parts(c)
-        if self.kappa is None:
-            s = 1.0
-            W = 0.0
-        else:
-            J = np.sqrt(c[..., 0] * c[..., 1] * c[..., 2])
-            s = J ** (-2.0 / 3.0)
-            W = 0.5 * self.kappa * (J - 1.0) ** 2
-        W = W + self._iso(s * I1 - 3.0)[0]
-        if fib is not None:
-            W = W + np.sum(fib[1] * self._fib_terms(np.asarray(s)[..., None] * I4)[0], axis=-1)
-        return W
+        J = None if self.kappa is None else np.sqrt(c[..., 0] * c[..., 1] * c[..., 2])
+        return self._energy(J, I1, fib, I4)
 
     def dW_principal(self, c):
         """dW/dc_i, i = r, theta, z, shape (..., 3)."""
@@ -166,10 +157,13 @@ class Material:
 
     def energy(self, C):
         C, I1, fib, aa, I4 = self._tensor_parts(C)
-        if self.kappa is None:
+        return self._energy(None if self.kappa is None else np.sqrt(np.linalg.det(C)), I1, fib, I4)
+
+    def _energy(self, J, I1, fib, I4):
+        """W from J (None: incompressible), I1 and the fiber invariants: penalty + isochoric parts."""
+        if J is None:
             s, W = 1.0, 0.0
         else:
-            J = np.sqrt(np.linalg.det(C))
             s = J ** (-2.0 / 3.0)
             W = 0.5 * self.kappa * (J - 1.0) ** 2
         W = W + self._iso(s * I1 - 3.0)[0]

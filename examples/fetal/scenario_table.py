@@ -6,9 +6,12 @@ docs/fetal.md was made with it.
 
 from __future__ import annotations
 
-from venosus.fetal.outputs import REFERENCE_CASE2
+from venosus.fetal.case import FetalCase
+from venosus.fetal.outputs import thesis_reference
 from venosus.fetal.run import run_case
 from venosus.fetal.scenarios import builtin_names, load_scenario
+
+REFERENCE_CASE2 = thesis_reference(FetalCase())  # Table 8.4 case 2 (FSI)
 
 COLUMNS = [("Qsplit_DV_IUV", "Q_DV/Q_IUV", "{:.2f}"), ("Q_DV_over_Q_UV", "Q_DV/Q_UV", "{:.2f}"),
            ("Vmax_DVin_cm_s", "Vmax DVin (cm/s)", "{:.0f}"), ("PIV_DVin", "PIV DVin", "{:.2f}"),

@@ -1,12 +1,13 @@
 """The lumped ends of the bifurcation (Sec. 8.2.2, Table 8.3) with the impedance Zc = rho c(P*)/A**.
 
 * Gamma_IUV: the UV compartment (Eqs. 8.15, 8.24), compliance of Table 8.3, placental inflow
-  ``Q0 = 96.7 ml/min`` (Eq. 8.21);
-* Gamma_LPV: the HeR three-element Windkessel (Eqs. 8.14, 8.23), reservoir ``P0,HeR = 4.3 mmHg``;
-* Gamma_DV: the IVC Windkessel, reservoir ``P0W,IVC(t) = P0,IVC + PA PW(t)`` (Eq. 8.22, waveform of
-  :mod:`venosus.threed.ivc`), ``P0,IVC = 1.4 mmHg``.
+  ``Q0`` (Eq. 8.21);
+* Gamma_LPV: the HeR three-element Windkessel (Eqs. 8.14, 8.23), reservoir ``P0,HeR``;
+* Gamma_DV: the IVC Windkessel, reservoir ``P0W,IVC(t) = P0,IVC + PA PW(t)`` (Eq. 8.22,
+  :class:`venosus.lumped.forcing.IVCForcing`: the 1D model's forcing, with its optional waveform file
+  and raised A wave).
 
-All presets come from :mod:`venosus.lumped.presets`. The series element of each block is the
+All presets come from :mod:`venosus.lumped.presets`, the numbers from :mod:`venosus.thesis`. The series element of each block is the
 characteristic impedance of its face, ``Zc* = rho c(P*) / A**`` (Eqs. 8.16, 8.25), re-evaluated every
 nonlinear iteration from the face's mean pressure ``P*`` and area ``A**``. The wave speed ``c(P)``
 comes from the wall-mechanics tube model (:func:`venosus.wall.pressure_area.wave_speed`, Bramwell-Hill)

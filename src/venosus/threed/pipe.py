@@ -20,6 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import jv
 
+from venosus.units import ML_PER_MIN
+
+#: facet tags of the tube mesh (the bifurcation's inlet, outlet and wall numbers, venosus.threed.mesh.TAGS)
 TAG_IN, TAG_OUT, TAG_WALL = 1, 2, 4
 
 
@@ -157,7 +160,7 @@ def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 
     dp_exact = case.R_hp * q_exact
     return {"case": "steady", "solver": solver, "cells": data.mesh.topology.index_map(3).size_global, "mesh_size_m": case.h,
             "steps": n + 1, "h": m["h"], "h_exact": 0.5, "dp_Pa": dp, "dp_exact_Pa": dp_exact,
-            "Q_ml_min": ns.flow("out") * 6e7, "Q_exact_ml_min": q_exact * 6e7,
+            "Q_ml_min": ns.flow("out") / ML_PER_MIN, "Q_exact_ml_min": q_exact / ML_PER_MIN,
             "err_h": abs(m["h"] - 0.5) / 0.5, "err_dp": abs(dp - dp_exact) / dp_exact,
             "err_Q": abs(ns.flow("out") - q_exact) / q_exact}
 

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.conftest import BENCHMARKS, REPO as ROOT, require
 from venosus.cli import main
 
-ROOT = Path(__file__).resolve().parents[2]
-IBIF = Path("/work/shared/benchmarks/openbf-models/boileau2015/ibif/ibif.yaml")
+IBIF = BENCHMARKS / "boileau2015" / "ibif" / "ibif.yaml"
 SUMMARY_KEYS = ("steps", "dt", "wall_time_s", "node_updates_per_s", "volume_in_m3", "volume_out_m3",
                 "stored_volume_change_m3", "cycles", "converged")
 
@@ -78,6 +78,7 @@ def test_check_writes_nothing(tmp_path, capsys):
 
 @pytest.mark.parametrize("path", [IBIF, ROOT / "examples" / "oned" / "bifurcation.yaml"], ids=["ibif", "bifurcation"])
 def test_check_shipped_networks(capsys, path):
+    require(path)
     assert main(["oned", "check", str(path)]) == 0
     out = capsys.readouterr().out
     assert out.startswith(f"{path}: ok: 3 vessels")
@@ -170,7 +171,7 @@ def test_run_bad_file_is_one_line(tmp_path, capsys):
 def _unstable(capsys, tmp_path, d):
     out = tmp_path / "bad"
     rc, _, err = run(capsys, write(tmp_path, d), "--out", out)
-    assert rc == 2
+    assert rc == 3  # a failed computation (README, "Exit status")
     assert err.count("\n") == 1 and "Traceback" not in err
     header, data = read_probes(out / "probes.csv")  # what was written stays readable
     assert header[0] == "t" and len(header) == 7

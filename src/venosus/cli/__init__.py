@@ -2,13 +2,14 @@
 
 Each part's subcommands live in ``venosus.cli.<part>`` (a ``register(subparsers)`` function): the
 command line is the top of the data flow and may use every part. This module only dispatches and turns :class:`~venosus.errors.VenosusError` into a
-one-line message with a non-zero exit status, never a traceback.
+one-line message with the exit status of :mod:`venosus.errors`, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from venosus import __version__
@@ -42,6 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; the exit status follows :mod:`venosus.errors` (0, 2 input, 3 computation,
+    4 output, 1 internal error)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
@@ -51,10 +54,20 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except VenosusError as exc:
         print(f"venosus {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return exc.exit_status
     except KeyboardInterrupt:
         print(f"venosus {args.command}: interrupted; results written so far are kept", file=sys.stderr)
         return 130
+    except (MemoryError, OverflowError, RecursionError) as exc:  # a size the checks did not bound
+        print(f"venosus {args.command}: error: the input asks for more than this machine can compute "
+              f"({type(exc).__name__}); reduce the sizes or counts given", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug: one line, the traceback on request
+        if os.environ.get("VENOSUS_DEBUG"):
+            raise
+        print(f"venosus {args.command}: internal error: {type(exc).__name__}: {exc} (a bug; "
+              f"VENOSUS_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

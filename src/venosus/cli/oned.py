@@ -42,8 +42,10 @@ def cmd_check(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from venosus.errors import InputError
+    from venosus.errors import ConvergenceError, InputError
+    from venosus.io.outputs import output_dir, written
     from venosus.io.results import CsvRowWriter, write_json
+    from venosus.units import MMHG
     from venosus.oned.config import load_network
     from venosus.oned.plots import probe_waveforms
     from venosus.oned.simulation import Simulation
@@ -54,10 +56,9 @@ def cmd_run(args) -> int:
         raise InputError(f"--cycles: {args.cycles} must be >= 1")
     if args.t_end is not None and not args.t_end > 0:
         raise InputError(f"--t-end: {args.t_end} must be > 0")
+    out = output_dir(args.out, files=("probes.csv", "summary.json", "probes.png"))
     net, opts = load_network(args.network)
     sim = Simulation(net, opts)
-    out = args.out
-    out.mkdir(parents=True, exist_ok=True)
     columns = ["t"] + [f"{n}.{k}" for n in sim.sample() for k in ("p", "q", "A")]
     writer = CsvRowWriter(out / "probes.csv", columns)
     show = not args.no_progress and sys.stderr.isatty()
@@ -73,16 +74,30 @@ def cmd_run(args) -> int:
             result = sim.run(t_end=args.t_end, cycles=args.cycles, writer=writer)
     except VenosusError as exc:
         writer.close()
+        held = (f"rows t = 0 ... {writer.last_t:.6g} s ({writer.rows} output times, the last before the "
+                f"failure) are in {out / 'probes.csv'}" if writer.rows else f"{out / 'probes.csv'} holds no rows")
         write_json(out / "summary.json", {"status": "failed", "error": str(exc), "t_reached": sim.t,
+                                          "probes_csv_last_t": writer.last_t, "probes_csv_rows": writer.rows,
                                           "network": str(args.network)})
-        raise VenosusError(f"{exc} (rows up to t = {sim.t:.6g} s are in {out / 'probes.csv'})") from None
+        raise type(exc)(f"{exc} ({held}; summary.json says why)") from None
     writer.close()
-    summary = {"status": "ok", "network": str(args.network), **result.summary}
-    write_json(out / "summary.json", summary)
-    probe_waveforms(result, out / "probes.png", title=args.network.name)
     s = result.summary
-    conv = "" if s["converged"] is None else f", converged: {s['converged']}"
-    print(f"{args.network}: t = {s['t_end']:.4g} s, {s['steps']} steps, {s['nodes']} nodes, "
-          f"{s['wall_time_s']:.2f} s wall, {s['node_updates_per_s'] / 1e6:.1f} M node updates/s, "
+    fixed = args.cycles is not None  # the user asked for exactly this many cycles
+    failed = s["converged"] is False and not fixed
+    summary = {"status": "not_periodic" if failed else "ok", "network": str(args.network), **s}
+    with written(out / "summary.json", [str(out / "probes.csv")]):
+        write_json(out / "summary.json", summary)
+    with written(out / "probes.png", [str(out / "probes.csv"), str(out / "summary.json")]):
+        probe_waveforms(result, out / "probes.png", title=args.network.name)
+    if failed:
+        change = s["cycle_change_Pa"][-1] / MMHG if s["cycle_change_Pa"] else float("nan")
+        raise ConvergenceError(
+            f"{args.network}: not periodic after {s['cycles']} cycles: the last cycle-to-cycle pressure change "
+            f"is {change:.3g} mmHg, above solver.tolerance = {opts.tolerance / MMHG:.3g} mmHg (raise solver.cycles "
+            f"or the tolerance; the {s['cycles']} cycles computed are in {out}/)",
+            iterations=s["cycles"], residual=change)
+    conv = "" if s["converged"] is None else f", periodic: {s['converged']}"
+    print(f"{args.network}: t = {s['t_end']:.4g} s simulated, {s['steps']} steps, {s['nodes']} nodes, "
+          f"{s['wall_time_s']:.2f} s wall time, {s['node_updates_per_s'] / 1e6:.1f} M node updates/s, "
           f"mass error {s['mass_error_relative']:.2e}{conv}; results in {out}/")
     return 0

@@ -20,10 +20,17 @@ class CsvRowWriter:
         self._fh.write(",".join(columns) + "\n")
         self._n = 0
         self._every = every
+        self.last_t: float | None = None  #: time of the last row written (None: header only)
+
+    @property
+    def rows(self) -> int:
+        """Data rows written so far."""
+        return self._n
 
     def row(self, t: float, values) -> None:
         self._fh.write(f"{t:.9g}," + ",".join(f"{v:.9g}" for v in values) + "\n")
         self._n += 1
+        self.last_t = float(t)
         if self._n % self._every == 0:
             self._fh.flush()
 

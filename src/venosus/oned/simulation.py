@@ -223,12 +223,14 @@ class Simulation:
             while written <= n_out:
                 target = min(written + chunk - 1, n_out) if not n_cycle else min(
                     (written // n_cycle + 1) * n_cycle, n_out)
-                self.advance(times[target], out_t=times, out_rows=rows, out_k=k_next)
-                filled = int(k_next[0])
-                if writer is not None:
-                    for k in range(written, filled):
-                        writer.row(times[k], rows[k])
-                written = filled
+                try:
+                    self.advance(times[target], out_t=times, out_rows=rows, out_k=k_next)
+                finally:  # also on a failure: every row computed before it reaches the writer
+                    filled = int(k_next[0])
+                    if writer is not None:
+                        for k in range(written, filled):
+                            writer.row(times[k], rows[k])
+                    written = filled
                 if progress is not None:
                     progress(min(1.0, (written - 1) / n_out))
                 while n_cycle and (done_cycles + 1) * n_cycle <= written - 1:

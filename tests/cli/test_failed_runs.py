@@ -1,0 +1,87 @@
+"""A failed run keeps what it computed, and its message says exactly what the files hold (issue 9)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+
+import numpy as np
+import yaml
+
+from venosus.cli import main
+
+
+def _network(tmp_path, t0=0.05, **solver):
+    law = {"laplace": {"beta": 3.0e5}}
+    d = {
+        "blood": {"density": 1000.0},
+        "solver": solver,
+        "vessels": [{"name": "v1", "length": 0.02, "nodes": 11, "area": 1.0e-4, "wall": law},
+                    {"name": "v2", "length": 0.02, "nodes": 11, "area": 1.0e-4, "wall": law}],
+        "junctions": [["v1.outlet", "v2.inlet"]],
+        "boundaries": {"v1.inlet": {"inflow": {"gaussian": {"peak": 5.0e-3, "t0": t0, "sigma": 0.01}}},
+                       "v2.outlet": {"reflection": 0.0}},
+        "probes": {"P1": "v1@0.5"},
+    }
+    path = tmp_path / "net.yaml"
+    path.write_text(yaml.safe_dump(d, sort_keys=False))
+    return path
+
+
+def _rows(path):
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    return np.array(rows[1:], dtype=float)
+
+
+def test_periodic_run_that_fails_mid_cycle_keeps_the_rows_of_that_cycle(tmp_path, capsys):
+    # 0.04 s cycles, 1 ms output: a whole cycle of rows is one chunk of the run loop; the inflow blows
+    # up in the second cycle, so the bug this guards against dropped the rows of that cycle
+    net = _network(tmp_path, t0=0.075, cycles=4, period=0.04, output_interval=1e-3)
+    out = tmp_path / "out"
+    rc = main(["oned", "run", str(net), "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 3 and err.count("\n") == 1
+    t = _rows(out / "probes.csv")[:, 0]
+    t_fail = float(re.search(r"t = ([0-9.e+-]+) s", err).group(1))
+    assert 0.04 < t_fail < 0.08                      # in the second cycle
+    assert t_fail - 1e-3 * (1 + 1e-9) <= t[-1] <= t_fail  # every output time before the failure is there
+    # the message states the file's true last time and row count
+    claimed = re.search(r"rows t = 0 \.\.\. ([0-9.e+-]+) s \((\d+) output times", err)
+    assert claimed and float(claimed.group(1)) == float(f"{t[-1]:.6g}") and int(claimed.group(2)) == t.size
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and s["probes_csv_rows"] == t.size and s["probes_csv_last_t"] == t[-1]
+
+
+def test_periodicity_not_met_is_a_failed_run_with_results_kept(tmp_path, capsys):
+    # a pulse at t0 = 0.05 s in 0.02 s "cycles": cycle-to-cycle changes of order 1 Pa, tolerance 1e-6 Pa
+    net = _network(tmp_path, cycles=3, period=0.02, tolerance=1e-6)
+    d = yaml.safe_load(net.read_text())
+    d["boundaries"]["v1.inlet"]["inflow"]["gaussian"]["peak"] = 1e-6
+    net.write_text(yaml.safe_dump(d))
+    out = tmp_path / "out"
+    rc = main(["oned", "run", str(net), "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 3 and "not periodic after 3 cycles" in err and "solver.tolerance" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "not_periodic" and s["converged"] is False
+    assert (out / "probes.png").stat().st_size > 0 and _rows(out / "probes.csv").shape[0] == 61
+    # the same run with --cycles on the command line asks for exactly 3 cycles: a success
+    rc = main(["oned", "run", str(net), "--out", str(tmp_path / "fixed"), "--cycles", "3", "--no-progress"])
+    assert rc == 0
+
+
+def test_unwritable_out_is_refused_before_computing(tmp_path, capsys):
+    net = _network(tmp_path, t_end=0.01)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    for bad in (blocker, blocker / "sub", "/dev/null"):
+        rc = main(["oned", "run", str(net), "--out", str(bad), "--no-progress"])
+        err = capsys.readouterr().err
+        assert rc == 2 and err.count("\n") == 1 and "--out" in err, err
+    (tmp_path / "o" / "summary.json").mkdir(parents=True)
+    rc = main(["oned", "run", str(net), "--out", str(tmp_path / "o"), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "summary.json is a folder" in err
+    assert not (tmp_path / "o" / "probes.csv").exists()  # nothing was computed

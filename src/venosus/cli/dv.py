@@ -10,7 +10,18 @@ import json
 import pathlib
 
 from venosus.errors import InputError
+from venosus.io.outputs import output_dir
 from venosus.io.schema import check_number
+
+
+#: the most cardiac cycles one ``dv cfd`` run takes (a bound on the work: 86 steps of minutes each)
+MAX_CYCLES = 50
+
+
+def _int_in(value: int, flag: str, lo: int, hi: int) -> int:
+    if not lo <= value <= hi:
+        raise InputError(f"{flag} {value}: expected an integer {lo} ... {hi}")
+    return value
 
 
 def _geometry(args):
@@ -20,15 +31,25 @@ def _geometry(args):
 
 
 def _overrides(args) -> dict[str, float]:
+    """``--set NAME=VALUE`` items, each checked against the parameter's range (the flag is named)."""
+    from venosus.threed.geometry import RANGES, parameter_problem
+    from venosus.io.schema import suggest
+
     overrides = {}
     for item in args.set or []:
         if "=" not in item:
-            raise InputError(f"--set expects NAME=VALUE, got {item!r}")
-        k, v = item.split("=", 1)
+            raise InputError(f"--set {item!r}: expected NAME=VALUE")
+        k, v = (x.strip() for x in item.split("=", 1))
+        if k not in RANGES:
+            raise InputError(f"--set {k}: unknown geometry parameter{suggest(k, tuple(RANGES))}")
         try:
-            overrides[k.strip()] = float(v)
+            value = float(v)
         except ValueError:
-            raise InputError(f"--set {k}: {v!r} is not a number") from None
+            raise InputError(f"--set {k}={v}: {v!r} is not a number") from None
+        reason = parameter_problem(k, value)
+        if reason:
+            raise InputError(f"--set {k}={v}: {reason}")
+        overrides[k] = value
     return overrides
 
 
@@ -38,13 +59,10 @@ def _mesh(args) -> int:
     from venosus.threed import mesh
 
     comm = MPI.COMM_WORLD
+    name = "bifurcation_wall" if args.wall else "bifurcation"
+    out = output_dir(args.out, files=("mesh.json", f"case{args.case}_grid{args.grid}_{name}.xdmf"))
     geom, calibration = mesh.calibrated(comm, _geometry(args))
     data, facts = mesh.bifurcation_mesh(comm, geom, args.grid, wall=args.wall)
-    out = pathlib.Path(args.out)
-    if comm.rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
-    comm.barrier()
-    name = "bifurcation_wall" if args.wall else "bifurcation"
     mesh.write_xdmf(out / f"case{args.case}_grid{args.grid}_{name}.xdmf", data)
     if comm.rank == 0:
         print(f"case {args.case} grid {args.grid}: {facts['cells']} cells (fluid), "
@@ -65,15 +83,17 @@ def _pipe(args) -> int:
 
     from venosus.threed import pipe
 
+    check_number(args.h, "--h", lo=0.05, hi=1.5, unit="mm")  # below 0.05 mm: millions of cells
+    _int_in(args.steps_per_period, "--steps-per-period", 8, 2000)
+    check_number(args.periods, "--periods", lo=0.0, hi=20.0, lo_open=True)
     comm = MPI.COMM_WORLD
+    out = output_dir(args.out, files=("summary.json",))
     case = pipe.PipeCase(h=args.h * 1e-3)
     if args.steady:
         res = pipe.run_steady(comm, case, solver=args.solver)
     else:
         res = pipe.run_womersley(comm, case, args.steps_per_period, args.periods, solver=args.solver)
-    out = pathlib.Path(args.out)
     if comm.rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
         (out / "summary.json").write_text(json.dumps(res, indent=2))
         print(f"pipe {res['case']}: {res['cells']} cells, h = {res['h']:.4f} (exact {res['h_exact']:.4f}, "
               f"err {res['err_h']:.2e}), dp = {res['dp_Pa']:.4f} Pa (exact {res['dp_exact_Pa']:.4f}, "
@@ -89,6 +109,13 @@ def _cfd(args) -> int:
     from venosus.lumped.forcing import load
 
     _geometry(args)  # validates --case and --set before any meshing
+    _int_in(args.cycles, "--cycles", 1, MAX_CYCLES)
+    check_number(args.ramp, "--ramp", lo=0.0, hi=2.0, unit="s")
+    _int_in(args.fields_every, "--fields-every", 0, 10_000)
+    if args.wave_speed is not None:
+        check_number(args.wave_speed, "--wave-speed", lo=0.0, hi=100.0, lo_open=True, unit="m/s")
+    output_dir(args.out, files=("summary.json", "history.csv", "fields.xdmf", "velocity_profiles.png",
+                                "histories.png"))
     if args.ivc_waveform:
         load(args.ivc_waveform)  # a bad table is refused before any meshing
     check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0)

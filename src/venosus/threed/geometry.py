@@ -41,6 +41,26 @@ from venosus.thesis import INPUTS, case_inputs, table_8_4_row
 _CASE2 = table_8_4_row(2).inputs
 
 
+#: the range of each parameter (mm, deg) within which the construction is meaningful for a fetal vein:
+#: a choice, about 1/5 to 5 times the Table 8.1/8.4 values (lengths, diameters), angles short of folding
+RANGES = {
+    "D_IUV": (1.0, 20.0), "D_LPV": (0.5, 15.0), "D_DVin": (0.3, 8.0), "D_DVout": (0.3, 10.0),
+    "L_IUV": (2.0, 150.0), "L_LPV": (1.0, 50.0), "L_DV": (2.0, 60.0), "R0": (1.0, 100.0),
+    "beta0": (1.0, 179.0), "alpha0_DV": (-80.0, 80.0), "alpha0_IUV": (-80.0, 80.0),
+    "notch_radius": (0.0, 5.0), "sample_volume": (0.2, 10.0), "D_isthmus": (0.2, 8.0),
+}
+
+
+def parameter_problem(name: str, value: float) -> str | None:
+    """Why ``value`` is not a valid geometry parameter ``name`` (None: it is)."""
+    lo, hi = RANGES[name]
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        return f"expected a finite number in [{lo:g}, {hi:g}]"
+    if not lo <= value <= hi:
+        return f"out of range (expected {lo:g} ... {hi:g}; {'mm' if name[0] in 'DLRns' else 'deg'})"
+    return None
+
+
 @dataclass(frozen=True)
 class Bifurcation:
     """Geometry parameters, lengths in mm and angles in degrees (names as in the thesis)."""
@@ -61,17 +81,21 @@ class Bifurcation:
     D_isthmus: float | None = None  # built isthmus diameter; None: D_DVin (see calibrate_isthmus)
 
     def __post_init__(self):
-        for name in ("D_IUV", "D_LPV", "D_DVin", "D_DVout", "L_IUV", "L_LPV", "L_DV", "R0"):
-            if not getattr(self, name) > 0:
-                raise InputError(f"geometry parameter {name} must be > 0, got {getattr(self, name)}")
-        if not 0 < self.beta0 < 180:
-            raise InputError(f"beta0 must be in (0, 180) deg, got {self.beta0}")
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value is not None:
+                reason = parameter_problem(f.name, value)
+                if reason:
+                    raise InputError(f"geometry parameter {f.name} = {value!r}: {reason}")
         if self.R0 <= max(self.D_IUV, self.D_LPV) / 2:
-            raise InputError("R0 must exceed the vessel radius (the bend would fold onto itself)")
-        if self.notch_radius < 0:
-            raise InputError("notch_radius must be >= 0")
-        if self.D_isthmus is not None and not 0 < self.D_isthmus < self.D_IUV:
-            raise InputError(f"D_isthmus must be in (0, D_IUV), got {self.D_isthmus}")
+            raise InputError(f"geometry parameter R0 = {self.R0:g} mm must exceed the vessel radius "
+                             f"{max(self.D_IUV, self.D_LPV) / 2:g} mm (the bend would fold onto itself)")
+        if self.D_isthmus is not None and not self.D_isthmus < self.D_IUV:
+            raise InputError(f"geometry parameter D_isthmus = {self.D_isthmus:g} mm: expected below D_IUV = "
+                             f"{self.D_IUV:g} mm")
+        if self.sample_volume >= self.L_DV:
+            raise InputError(f"geometry parameter sample_volume = {self.sample_volume:g} mm: expected shorter "
+                             f"than the DV, L_DV = {self.L_DV:g} mm")
 
     # -- construction -------------------------------------------------------------------------
     @classmethod

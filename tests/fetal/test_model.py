@@ -1,11 +1,10 @@
 """The fetal venous-return model: inputs from the thesis tables, physics checks, scenarios."""
 
-import csv
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from tests.conftest import read_table
+from tests.fetal.circuit_estimate import estimate
 from venosus.errors import InputError
 from venosus.fetal.case import FetalCase
 from venosus.fetal.gestation import scale_case
@@ -13,7 +12,6 @@ from venosus.fetal.outputs import last_cycle, thesis_reference
 from venosus.fetal.run import run_case
 from venosus.fetal.scenarios import builtin_names, load_scenario, scenario_case
 
-TABLES = Path(__file__).resolve().parents[2].parent / "shared" / "spec" / "tables"
 
 
 @pytest.fixture(scope="module")
@@ -27,11 +25,7 @@ def raised_a():
 
 
 def test_reference_inputs_match_the_thesis_tables():
-    path = TABLES / "table_8_1_to_8_3_dv_model_inputs.csv"
-    if not path.exists():
-        pytest.skip("spec tables not present")
-    rows = {r["name"]: float(r["value"]) for r in csv.DictReader(
-        (ln for ln in path.read_text().splitlines() if not ln.startswith("#")))}
+    rows = {r["name"]: float(r["value"]) for r in read_table("table_8_1_to_8_3_dv_model_inputs.csv")}
     c = FetalCase()
     pairs = {"L0_LPV": c.L_LPV_mm, "L0_DV": c.L_DV_mm, "L0_IUV": c.L_IUV_mm, "D_over_H_LPV": c.DH_LPV,
              "D_over_H_DV_isthmus": c.DH_DVin, "D_over_H_DV_outlet": c.DH_DVout, "D_over_H_IUV": c.DH_IUV,
@@ -44,8 +38,7 @@ def test_reference_inputs_match_the_thesis_tables():
              "dL_LPV": c.dL_LPV_mm, "dL_IUV": c.dL_IUV_mm}
     for name, value in pairs.items():
         assert value == pytest.approx(rows[name], rel=1e-9), name
-    t84 = [r for r in csv.DictReader(ln for ln in (TABLES / "table_8_4_parametric_study.csv").read_text()
-                                      .splitlines() if not ln.startswith("#")) if r["case"] == "2"][0]
+    t84 = [r for r in read_table("table_8_4_parametric_study.csv") if r["case"] == "2"][0]
     for col, value in (("D_DVin_mm", c.D_DVin_mm), ("D_DVout_mm", c.D_DVout_mm), ("D_IUV_mm", c.D_IUV_mm),
                        ("D_LPV_mm", c.D_LPV_mm), ("PA_IVC_mmHg", c.PA_IVC_mmHg), ("h_DVin", c.h_DVin),
                        ("h_IUV", c.h_IUV)):
@@ -78,19 +71,44 @@ def test_raised_end_diastolic_pressure_deepens_the_a_wave(reference, raised_a):
     assert raised_a.outputs["PIV_DVin"] > reference.outputs["PIV_DVin"]
 
 
-def test_reference_outputs_are_physiological(reference):
+#: tolerances of the 1D outputs against the lumped-circuit estimate (tests/fetal/circuit_estimate.py),
+#: each from what the estimate leaves out:
+#: - means (split, Vmax, pressures): the kinetic (Bernoulli) pressure, 0.06 mmHg of the 4 mmHg gradient
+#:   (1.5 %), and the cycle variation of Zc(p) Q (DPI < 1 %): 2 % on the split and Vmax, 0.1 mmHg on
+#:   p_UV, 3 % on the gradient. The estimate without the end impedance Zc gives split 0.64, with
+#:   Poiseuille friction (gamma = 2) for the blunt DV profile 0.44 (+6 %): such a model breaks them.
+#: - PIV: the linear circuit neglects the pressure dependence of Zc over the cycle (c rises 2.7 -> 2.9
+#:   m/s over the IVC swing) and the vessels' own compliance; measured 12 % (case 2), 17 % (case 1) and
+#:   10 % (case 3) below the 1D model: 20 %. The IVC amplitude doubled (estimate 1.38) breaks it.
+CIRCUIT_REL = {"Qsplit_DV_IUV": 0.02, "Vmax_DVin_cm_s": 0.02, "portocaval_gradient_mmHg": 0.03, "PIV_DVin": 0.20}
+
+
+def test_reference_outputs_match_the_circuit_estimate(reference):
     o = reference.outputs
-    assert 0.3 < o["Qsplit_DV_IUV"] < 0.7             # thesis 0.56
-    assert 30 < o["Vmax_DVin_cm_s"] < 90              # thesis 65; Sec. 2.1.4: 60-85 cm/s
-    assert 0.2 < o["PIV_DVin"] < 1.2                  # thesis 0.52
-    assert 2.0 < o["portocaval_gradient_mmHg"] < 6.0
-    assert 4.0 < o["p_UV_mmHg"] < 9.0                 # Sec. 2.1.2: 6.5 mmHg at term
-    assert o["Vmax_DVin_cm_s"] > 3 * o["Vmax_IUV_cm_s"]
+    est = estimate(FetalCase())
+    for key, rel in CIRCUIT_REL.items():
+        assert o[key] == pytest.approx(est[key], rel=rel), (key, o[key], est[key])
+    assert o["p_UV_mmHg"] == pytest.approx(est["p_UV_mmHg"], abs=0.1)
+    # the series impedance of the IVC end: Zc Q_DV, with Zc = rho c / A from the tube's Bramwell-Hill c
+    assert est["c_DVout_m_s"] == pytest.approx(2.8, abs=0.1)  # docs/fetal.md: 2.7-2.8 m/s
+    # Sec. 2.1.2 / 7.1: cordocentesis UV pressures 1-11 mmHg, mean 6 (6.5 mmHg at term)
+    assert 1.0 < o["p_UV_mmHg"] < 11.0
+    # continuity, Eq. 8.7: Vmax_DV / Vmax_IUV = (Q_DV / Q_IUV) (h_IUV / h_DV) (D_IUV / D_DV)^2
+    ratio = o["Qsplit_DV_IUV"] * (0.51 / 0.69) * (6.1 / 1.6) ** 2
+    assert o["Vmax_DVin_cm_s"] / o["Vmax_IUV_cm_s"] == pytest.approx(ratio, rel=0.02)
 
 
 def test_ivc_pulsation_raises_piv():
-    piv = [run_case(load_scenario(n)).outputs["PIV_DVin"] for n in ("case1", "case3")]
-    assert piv[0] < piv[1]
+    """Cases 1 and 3 (PA 1.5, 4.5 mmHg): PIV against the circuit estimate, and ordered as in Table 8.4."""
+    piv = []
+    for name in ("case1", "case3"):
+        case = load_scenario(name)
+        o = run_case(case).outputs
+        est = estimate(case)
+        assert o["PIV_DVin"] == pytest.approx(est["PIV_DVin"], rel=CIRCUIT_REL["PIV_DVin"]), name
+        assert o["Qsplit_DV_IUV"] == pytest.approx(est["Qsplit_DV_IUV"], rel=CIRCUIT_REL["Qsplit_DV_IUV"]), name
+        piv.append(o["PIV_DVin"])
+    assert piv[0] < piv[1]  # thesis 0.21 < 0.98
 
 
 def test_gestational_scaling_reproduces_36_weeks_and_trends():
@@ -119,7 +137,7 @@ def test_builtin_scenarios_load():
 def test_scenario_errors_name_the_parameter(tmp_path):
     with pytest.raises(InputError, match=r"parameters.D_DVout: unknown parameter \(did you mean 'D_DVout_mm'"):
         scenario_case({"parameters": {"D_DVout": 2.0}}, "s.yaml")
-    with pytest.raises(InputError, match=r"parameters: D_DVin_mm.*expected > 0"):
+    with pytest.raises(InputError, match=r"parameters: D_DVin_mm: -1 is out of range \(expected >= 0.2\)"):
         scenario_case({"parameters": {"D_DVin_mm": -1.0}}, "s.yaml")
     with pytest.raises(InputError, match=r"unknown key 'paramters'"):
         scenario_case({"paramters": {}}, "s.yaml")
@@ -144,10 +162,7 @@ def test_cord_model_delivers_the_same_junction_flow():
 
 
 def _spec_table_8_4():
-    path = TABLES / "table_8_4_parametric_study.csv"
-    if not path.exists():
-        pytest.skip("spec tables not present")
-    return list(csv.DictReader(ln for ln in path.read_text().splitlines() if not ln.startswith("#")))
+    return read_table("table_8_4_parametric_study.csv")
 
 
 def test_thesis_reference_of_case_6_is_the_csv_row():
@@ -161,6 +176,9 @@ def test_thesis_reference_of_case_6_is_the_csv_row():
     # Q_DV/Q_UV = 54.2/205.2 comes from Haugen's flows (Sec. 8.2.2), reported for case 2 only
     assert thesis_reference(2)["Q_DV_over_Q_UV"] == pytest.approx(54.2 / 205.2)
     assert thesis_reference(2) == thesis_reference(FetalCase())
+    row2 = [r for r in _spec_table_8_4() if r["case"] == "2" and r["model"] == "FSI"][0]
+    assert {k: v for k, v in thesis_reference(2).items() if k != "Q_DV_over_Q_UV"} == \
+        {k: float(row2[k]) for k in ref}  # the report's case-2 column is the csv row
     assert thesis_reference(FetalCase(thesis_case=0)) == {}
     cfd = thesis_reference(6, model="CFD")
     assert cfd["Qsplit_DV_IUV"] == 0.32 and "DPI_DVin" not in cfd  # the CFD rows have no DPI
@@ -180,8 +198,11 @@ def test_thesis_case_of_the_scenarios_and_its_range():
             scenario_case({"parameters": {"thesis_case": bad}}, "s.yaml")
 
 
-def test_reference_row_regression(reference):
-    """Pins the reference-case outputs quoted in docs/fetal.md (within 2 %)."""
+def test_regression_guard_reference_case(reference):
+    """A regression guard, not a validation: pins the reference-case outputs quoted in docs/fetal.md
+    (the model's own output when they were written, within 2 %) so that an unintended change shows.
+    The comparison with what the model is meant to meet is
+    :func:`test_reference_case_meets_table_8_4_case_2` (thesis Table 8.4, case 2 FSI)."""
     o = reference.outputs
     expected = {"Qsplit_DV_IUV": 0.415, "Vmax_DVin_cm_s": 48.1, "PIV_DVin": 0.662, "p_UV_mmHg": 6.62,
                 "D_DVin_mm": 1.60, "D_LPV_mm": 3.5, "D_IUV_mm": 6.1}
@@ -189,10 +210,75 @@ def test_reference_row_regression(reference):
         assert o[key] == pytest.approx(value, rel=0.02), key
 
 
+# -- the thesis' numbers the model is meant to meet: Table 8.4, case 2 (3D FSI) ------------------------
+#: Tolerances from the thesis itself: an output of a different model of the same case may differ from
+#: the FSI row by as much as the thesis' own two 3D models do, i.e. the largest |FSI - CFD| of Table 8.4
+#: over its paired cases 1, 6, 9 (split 0.06, Vmax_DVin 4, Vmax_DVout 2, Vmean_DVin 3, Vmean_DVout 1 cm/s,
+#: PIV_DVin 0.05, PIV_DVout 0.09). The CFD rows have no DPI: for the DPI the case-to-case standard
+#: deviation of Sec. 8.3 (inlet 0.06 +/- 0.03, outlet 0.07 +/- 0.01). Q_DV/Q_UV = 54.2/205.2 (Haugen,
+#: Sec. 8.2.2) gets the split's 0.06 times Q0/Q_UV = 96.7/205.2. The h coefficients are inputs of the
+#: 1D model (Vmax = Vmean/h), not compared here.
+THESIS_TOLERANCE = {"Qsplit_DV_IUV": 0.06, "Q_DV_over_Q_UV": 0.06 * 96.7 / 205.2, "Vmax_DVin_cm_s": 4.0,
+                    "Vmax_DVout_cm_s": 2.0, "Vmean_DVin_cm_s": 3.0, "Vmean_DVout_cm_s": 1.0, "PIV_DVin": 0.05,
+                    "PIV_DVout": 0.09, "DPI_DVin": 0.03, "DPI_DVout": 0.01}
+ISSUE = "the 1D series impedance rho c/A of the matched Windkessel ends sets the split (docs/fetal.md); issue 11"
+#: measured on the reference case (run_case(FetalCase()), this checkout): model vs thesis
+GAPS = {"Qsplit_DV_IUV": f"split 0.415 vs 0.56 +/- 0.06: {ISSUE}",
+        "Q_DV_over_Q_UV": f"Q_DV/Q_UV 0.196 vs 0.264 +/- 0.028 (Haugen): the split's gap; {ISSUE}",
+        "Vmax_DVin_cm_s": f"Vmax_DVin 48.1 vs 65 +/- 4 cm/s: 40.1 ml/min through the DV instead of 54; {ISSUE}",
+        "Vmax_DVout_cm_s": f"Vmax_DVout 37.0 vs 51 +/- 2 cm/s: the DV flow; {ISSUE}",
+        "Vmean_DVin_cm_s": f"Vmean_DVin 33.2 vs 45 +/- 3 cm/s: the DV flow; {ISSUE}",
+        "Vmean_DVout_cm_s": f"Vmean_DVout 12.6 vs 17 +/- 1 cm/s: the DV flow; {ISSUE}",
+        "PIV_DVin": "PIV_DVin 0.662 vs 0.52 +/- 0.05: the constructed IVC waveform (Fig. 8.7 lost) and the "
+                    "1D ends; docs/fetal.md",
+        "DPI_DVin": "DPI_DVin 0.0084 vs 0.07 +/- 0.03: the Table 8.2 DV tube law is stiff at 5-6 mmHg; the "
+                    "FSI wall is a 3D shell with end constraints (docs/fetal.md)",
+        "DPI_DVout": "DPI_DVout 0.0095 vs 0.07 +/- 0.01: the stiff DV tube law (docs/fetal.md)"}
+
+
+@pytest.mark.parametrize("key", [pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=GAPS[k]))
+                                 if k in GAPS else k for k in THESIS_TOLERANCE])
+def test_reference_case_meets_table_8_4_case_2(reference, key):
+    """The validation the regression guard is not: the 1D reference case against thesis Table 8.4
+    case 2 (FSI), read from the spec table, with the thesis tolerances above (never loosened to pass;
+    the known gaps are strict xfails: closing one makes its test XPASS and fail until the mark goes)."""
+    row = next(r for r in _spec_table_8_4() if r["case"] == "2" and r["model"] == "FSI")
+    want = 54.2 / 205.2 if key == "Q_DV_over_Q_UV" else float(row[key])
+    assert reference.outputs[key] == pytest.approx(want, abs=THESIS_TOLERANCE[key])
+
+
 def test_case_limits_for_periodicity_and_profiles():
     from venosus.fetal.case import check_case
 
-    with pytest.raises(InputError, match=r"max_cycles: expected an integer >= 2"):
+    with pytest.raises(InputError, match=r"max_cycles: expected an integer 2\.\.500"):
         check_case(FetalCase(max_cycles=1), "s.yaml")
     with pytest.raises(InputError, match=r"h_IUV.*expected < 1"):
         check_case(FetalCase(h_IUV=1.0), "s.yaml")
+
+
+@pytest.mark.parametrize("field, value, expected", [
+    ("gestational_age_weeks", 10.0, "expected >= 20"), ("DH_DVin", 0.01, "expected >= 2"),
+    ("nodes_per_mm", 1e-6, "expected >= 0.5"), ("nodes_per_mm", 1e6, "expected <= 40"),
+    ("tolerance_mmHg", 1e9, "expected <= 0.5"), ("L_IUV_mm", 1e9, "expected <= 300"),
+    ("period_s", 1e6, "expected <= 2"), ("D_DVin_mm", 1e300, "expected <= 8"),
+    ("D_DVin_mm", float("nan"), "finite"), ("max_cycles", 10**6, "2..500"),
+])
+def test_case_fields_have_physical_ranges(field, value, expected):
+    """Issue 9: nonsense is refused where it is parsed, naming the field and the range."""
+    from venosus.fetal.case import check_case
+
+    with pytest.raises(InputError, match=rf"s.yaml: {field}: .*{expected}"):
+        check_case(FetalCase(**{field: value}), "s.yaml")
+
+
+def test_a_5000_digit_integer_is_named_by_its_size():
+    from venosus.fetal.case import check_case
+
+    with pytest.raises(InputError, match=r"max_cycles: expected an integer 2\.\.500, got an integer of about 5000 digits"):
+        check_case(FetalCase(max_cycles=10**4999), "s.yaml")
+
+
+def test_gestational_age_in_parameters_would_only_relabel():
+    with pytest.raises(InputError, match="would only relabel.*top-level gestational_age_weeks"):
+        scenario_case({"parameters": {"gestational_age_weeks": 24}}, "s.yaml")
+    assert scenario_case({"gestational_age_weeks": 24}, "s.yaml").gestational_age_weeks == 24

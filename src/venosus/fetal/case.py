@@ -98,15 +98,36 @@ class FetalCase:
 
 _STRINGS = {"name", "ivc_waveform", "uv_model"}
 _INTS = {"max_cycles", "thesis_case"}
-#: integer fields -> (lowest, highest) allowed value (None: no upper bound)
-_INT_RANGES = {"max_cycles": (2, None), "thesis_case": (0, 9)}  # periodicity needs two cycles
-_NONNEG = {"PA_IVC_mmHg", "A_wave_extra_mmHg", "Q_HeL_ml_min", "P0_IVC_mmHg", "P0_HeR_mmHg"}
+#: integer fields -> (lowest, highest) allowed value
+_INT_RANGES = {"max_cycles": (2, 500), "thesis_case": (0, 9)}  # periodicity needs two cycles
+#: float field -> (low, high, low open): the physical range a case may take. A choice: a wide envelope
+#: around the fetal values of Tables 8.1-8.4 (sizes about 1/10 to 10 times, pressures up to 30 mmHg,
+#: heart rates 30-300 bpm), so a sweep's samples pass and a typo (1e9, 0.01 for a ratio of 6) does not
+FIELD_RANGES = {
+    "gestational_age_weeks": (20.0, 42.0, False),
+    "Q_UV_ml_min": (0.0, 2000.0, True), "Q_HeL_ml_min": (0.0, 2000.0, False),
+    "L_IUV_mm": (1.0, 300.0, False), "L_DV_mm": (1.0, 60.0, False), "L_LPV_mm": (1.0, 60.0, False),
+    "D_IUV_mm": (0.5, 20.0, False), "D_DVin_mm": (0.2, 8.0, False), "D_DVout_mm": (0.2, 10.0, False),
+    "D_LPV_mm": (0.3, 15.0, False),
+    "DH_IUV": (2.0, 100.0, False), "DH_DVin": (2.0, 100.0, False), "DH_DVout": (2.0, 100.0, False),
+    "DH_LPV": (2.0, 100.0, False),
+    "dL_IUV_mm": (0.0, 10.0, True), "dL_DV_mm": (0.0, 10.0, True), "dL_LPV_mm": (0.0, 10.0, True),
+    "c1_IUV_Pa": (0.0, 1e6, True), "k1_IUV_Pa": (0.0, 1e6, True), "k2_IUV": (0.0, 100.0, True),
+    "c1_DV_Pa": (0.0, 1e6, True), "k1_DV_Pa": (0.0, 1e6, True), "k2_DV": (0.0, 100.0, True),
+    "C_UV_ml_mmHg": (0.0, 100.0, True), "C_IVC_ml_mmHg": (0.0, 100.0, True), "C_HeR_ml_mmHg": (0.0, 100.0, True),
+    "Rc_IVC_mmHg_s_ml": (0.0, 100.0, True), "Rc_HeR_mmHg_s_ml": (0.0, 100.0, True),
+    "P0_IVC_mmHg": (0.0, 30.0, False), "P0_HeR_mmHg": (0.0, 30.0, False), "PA_IVC_mmHg": (0.0, 30.0, False),
+    "A_wave_extra_mmHg": (0.0, 30.0, False), "period_s": (0.2, 2.0, False), "cord_length_mm": (10.0, 1500.0, False),
+    "density_kg_m3": (900.0, 1200.0, False), "viscosity_cP": (0.5, 20.0, False),
+    "nodes_per_mm": (0.5, 40.0, False),  # 40/mm: 1 400 nodes on the IUV, a bounded run
+    "tolerance_mmHg": (0.0, 0.5, True),  # looser than 0.5 mmHg would call a changing state periodic
+}
 UV_MODELS = ("compartment", "cord")
 FIELD_NAMES = tuple(f.name for f in fields(FetalCase))
 
 
 def check_case(case: FetalCase, where: str) -> FetalCase:
-    """Validate every field (types, signs, the h coefficients in (0, 1], flow balance)."""
+    """Validate every field (types, physical ranges, the h coefficients in (0, 1), flow balance)."""
     for f in fields(FetalCase):
         v = getattr(case, f.name)
         w = f"{where}: {f.name}"
@@ -115,17 +136,17 @@ def check_case(case: FetalCase, where: str) -> FetalCase:
                 raise InputError(f"{w}: expected a string, got {v!r}")
         elif f.name in _INTS:
             lo, hi = _INT_RANGES[f.name]
-            if isinstance(v, bool) or not isinstance(v, int) or v < lo or (hi is not None and v > hi):
-                want = f"an integer >= {lo}" if hi is None else f"an integer {lo}..{hi}"
+            if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 extra = (" (a case of thesis Table 8.4, 1-9, or 0 for no thesis row to compare with)"
                          if f.name == "thesis_case" else "")
-                raise InputError(f"{w}: expected {want}{extra}, got {v!r}")
-        elif f.name in _NONNEG:
-            check_number(v, w, lo=0.0)
+                shown = (f"an integer of about {int(v.bit_length() * 0.30103) + 1} digits"
+                         if isinstance(v, int) and abs(v) > 10**12 else repr(v))
+                raise InputError(f"{w}: expected an integer {lo}..{hi}{extra}, got {shown}")
         elif f.name.startswith("h_"):  # h = 1 would be a flat profile, which has no wall friction
             check_number(v, w, lo=0.0, hi=1.0, lo_open=True, hi_open=True)
         else:
-            check_number(v, w, lo=0.0, lo_open=True)
+            lo, hi, lo_open = FIELD_RANGES[f.name]
+            check_number(v, w, lo=lo, hi=hi, lo_open=lo_open)
     if case.uv_model not in UV_MODELS:
         raise InputError(f"{where}: uv_model: '{case.uv_model}' is not one of {', '.join(UV_MODELS)}")
     if case.Q0_ml_min <= 0:
@@ -146,6 +167,10 @@ def case_from_mapping(data, source: str, base: FetalCase | None = None) -> Fetal
 
             raise InputError(f"{source}: parameters.{key}: unknown parameter{suggest(key, FIELD_NAMES)}")
         value = s.raw(key)
+        if key == "gestational_age_weeks" and value != base.gestational_age_weeks:
+            raise InputError(f"{source}: parameters.gestational_age_weeks: {value!r} would only relabel the "
+                             f"{base.gestational_age_weeks:g}-week case; give the scenario's top-level "
+                             f"gestational_age_weeks to scale it (20-40 weeks)")
         if key in _INTS and isinstance(value, float) and value.is_integer():
             value = int(value)
         if key not in _STRINGS and key not in _INTS:

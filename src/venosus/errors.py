@@ -33,9 +33,14 @@ class InputError(VenosusError, ValueError):
 
 
 class ComputationError(VenosusError, RuntimeError):
-    """A computation that started from valid input and failed (exit status 3)."""
+    """A computation that started from valid input and failed (exit status 3).
+
+    ``partial``: what was computed before the failure, when it is worth writing (e.g. the last pass of
+    a run that did not reach its periodic state); the command writes it and says so.
+    """
 
     exit_status = 3
+    partial = None
 
 
 class ConvergenceError(ComputationError):

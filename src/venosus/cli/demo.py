@@ -25,13 +25,6 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_demo)
 
 
-def _run(case, show: bool):
-    """run_case, with a live progress line (calibration pass and cycle) on stderr when ``show``."""
-    from venosus.cli.fetal import run_with_progress
-
-    return run_with_progress(case, show, console=_console(stderr=True) if show else None)
-
-
 def _console(stderr: bool = False):
     from rich.console import Console
 
@@ -79,18 +72,21 @@ def summary_table(fres):
 
 
 def cmd_demo(args) -> int:
-    from venosus.report.write import write_outputs
+    from venosus.cli.fetal import run_and_write
     from venosus.fetal.scenarios import load_scenario
+    from venosus.io.outputs import output_dir
+    from venosus.report.write import OUTPUT_FILES
 
     t0 = time.perf_counter()
+    out = output_dir(args.out, files=OUTPUT_FILES)
     case = load_scenario(args.scenario)
     console = _console()
-    fres = _run(case, not args.no_progress and sys.stderr.isatty())
+    show = not args.no_progress and sys.stderr.isatty()
+    fres, paths = run_and_write(case, out, args.scenario, show, _console(stderr=True) if show else None)
     o = fres.outputs
     console.print(f"{case.name}: periodic state after {o['cycles']} cycles, "
-                  f"{o['calibration_iterations']} calibration pass(es), {fres.wall_time_s:.1f} s")
+                  f"{o['calibration_iterations']} calibration pass(es), {fres.wall_time_s:.1f} s wall time")
     console.print(summary_table(fres))
-    paths = write_outputs(fres, args.out, scenario=args.scenario)
-    console.print(f"wrote {len(paths)} files to {args.out}/ in {time.perf_counter() - t0:.1f} s in all; "
+    console.print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - t0:.1f} s in all; "
                   f"open {paths['report']} in a browser (works offline)")
     return 0

@@ -54,15 +54,33 @@ def run_with_progress(case, show: bool, console=None):
         return run_case(case, progress=lambda p: bar.update(task, description=p.describe()))
 
 
-def cmd_run(args) -> int:
+def run_and_write(case, out, scenario: str, show: bool, console=None):
+    """Run ``case`` and write its files into ``out``; a run that stops short of its periodic state
+    writes its last pass (marked ``periodic: false``) and fails with exit status 3."""
+    from venosus.errors import ComputationError
     from venosus.report.write import write_outputs
-    from venosus.fetal.scenarios import load_scenario
 
+    try:
+        res = run_with_progress(case, show, console)
+    except ComputationError as exc:
+        if exc.partial is None:
+            raise
+        write_outputs(exc.partial, out, scenario=scenario)
+        raise type(exc)(f"{exc}; the last cycles computed (not periodic: periodic = false in summary.json) "
+                        f"are in {out}/") from None
+    return res, write_outputs(res, out, scenario=scenario)
+
+
+def cmd_run(args) -> int:
+    from venosus.fetal.scenarios import load_scenario
+    from venosus.io.outputs import output_dir
+    from venosus.report.write import OUTPUT_FILES
+
+    out = output_dir(args.out, files=OUTPUT_FILES)
     case = load_scenario(args.scenario)
-    res = run_with_progress(case, not args.no_progress and sys.stderr.isatty())
-    paths = write_outputs(res, args.out, scenario=args.scenario)
+    res, paths = run_and_write(case, out, args.scenario, not args.no_progress and sys.stderr.isatty())
     o = res.outputs
-    print(f"{case.name}: periodic after {o['cycles']} cycles ({res.wall_time_s:.1f} s); "
+    print(f"{case.name}: periodic after {o['cycles']} cycles ({res.wall_time_s:.1f} s wall time); "
           f"Q_DV/Q_IUV = {o['Qsplit_DV_IUV']:.2f}, Vmax DV inlet {o['Vmax_DVin_cm_s']:.1f} cm/s, "
-          f"PIV {o['PIV_DVin']:.2f}; {len(paths)} files in {args.out}/")
+          f"PIV {o['PIV_DVin']:.2f}; {len(paths)} files in {out}/")
     return 0

@@ -34,6 +34,11 @@ from venosus.units import ML_PER_MIN
 
 DEFAULT_H_SD = 0.02
 DEFAULT_DIAMETER_SD_MM = 0.1
+#: physical bounds of the inputs (a choice: far above any venous velocity or vein of a fetus or an adult)
+MAX_VMAX_CM_S = 500.0
+MAX_DIAMETER_MM = 50.0
+#: the most Monte Carlo samples (a bound on memory: 4 arrays of 8 bytes each, 320 MB)
+MAX_MONTE_CARLO = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -69,12 +74,12 @@ def _check(name: str, value: float, *, lo: float, lo_open: bool, hi: float | Non
 def flow(args: DopplerInputs) -> dict:
     """The result of ``doppler flow`` as a dict of clinical-unit values (JSON keys; None: not measured)."""
     h = _check("--h", args.h, lo=0.0, lo_open=True, hi=1.0)
-    h_sd = _check("--h-sd", args.h_sd, lo=0.0, lo_open=False)
-    d_sd = _check("--diameter-sd-mm", args.diameter_sd_mm, lo=0.0, lo_open=False, unit="mm") * 1e-3
-    v_sd = _check("--vmax-sd-cm-s", args.vmax_sd_cm_s, lo=0.0, lo_open=False, unit="cm/s") * 1e-2
+    h_sd = _check("--h-sd", args.h_sd, lo=0.0, lo_open=False, hi=1.0)
+    d_sd = _check("--diameter-sd-mm", args.diameter_sd_mm, lo=0.0, lo_open=False, hi=MAX_DIAMETER_MM, unit="mm") * 1e-3
+    v_sd = _check("--vmax-sd-cm-s", args.vmax_sd_cm_s, lo=0.0, lo_open=False, hi=MAX_VMAX_CM_S, unit="cm/s") * 1e-2
     period = args.period_s
     if period is not None:
-        _check("--period-s", period, lo=0.0, lo_open=True, unit="s")
+        _check("--period-s", period, lo=0.0, lo_open=True, hi=10.0, unit="s")
     out: dict = {"h": h, "h_sd": h_sd}
 
     if args.vmax_trace is not None:
@@ -87,7 +92,7 @@ def flow(args: DopplerInputs) -> dict:
         out |= {"vmax_mean_cm_s": v_mean * 100, "vmax_max_cm_s": v.Vmax_peak * 100, "vmax_min_cm_s": v.Vmax_nadir * 100,
                 "PIV": v.PIV, "vmax_samples": int(tr.t.size)}
     else:
-        v_mean = _check("--vmax-cm-s", args.vmax_cm_s, lo=0.0, lo_open=True, unit="cm/s") * 1e-2
+        v_mean = _check("--vmax-cm-s", args.vmax_cm_s, lo=0.0, lo_open=True, hi=MAX_VMAX_CM_S, unit="cm/s") * 1e-2
         out |= {"vmax_mean_cm_s": v_mean * 100, "vmax_max_cm_s": None, "vmax_min_cm_s": None, "PIV": None}
 
     if args.diameter_trace is not None:
@@ -101,7 +106,7 @@ def flow(args: DopplerInputs) -> dict:
         out |= {"D_max_mm": e.y_max * 1e3, "D_min_mm": e.y_min * 1e3, "DPI": indices.dpi_value(e.y_max, e.y_min),
                 "diameter_samples": int(tr.t.size)}
     else:
-        d_mean = _check("--diameter-mm", args.diameter_mm, lo=0.0, lo_open=True, unit="mm") * 1e-3
+        d_mean = _check("--diameter-mm", args.diameter_mm, lo=0.0, lo_open=True, hi=MAX_DIAMETER_MM, unit="mm") * 1e-3
         a_mean = indices.area_from_diameter(d_mean)
         out |= {"D_max_mm": None, "D_min_mm": None, "DPI": None}
 
@@ -120,8 +125,10 @@ def flow(args: DopplerInputs) -> dict:
 def _monte_carlo(n: int, seed: int, h, h_sd, v, v_sd, a_mean, d_mean, d_sd) -> dict:
     """Independent normal errors of h, Vmax and a common diameter offset; A_bar shifts exactly by
     ``pi/4 (2 delta D_mean + delta^2)``."""
-    if n < 2:
-        raise InputError(f"--monte-carlo {n}: expected at least 2 samples (or 0 for off)")
+    if not 2 <= n <= MAX_MONTE_CARLO:
+        raise InputError(f"--monte-carlo {n}: expected 2 ... {MAX_MONTE_CARLO} samples (or 0 for off)")
+    if not 0 <= seed < 2**63:
+        raise InputError(f"--seed {seed}: expected an integer >= 0")
     rng = np.random.default_rng(seed)
     hs = h + h_sd * rng.standard_normal(n)
     vs = v + v_sd * rng.standard_normal(n)

@@ -106,11 +106,13 @@ def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalRes
         history.append({"iteration": it + 1, "cycles": res.summary["cycles"],
                         "periodic": res.summary["converged"], "max_diameter_error": worst})
         if not res.summary["converged"]:
-            raise ConvergenceError(
+            err = ConvergenceError(
                 f"fetal case '{case.name}': no periodic state within {case.max_cycles} cycles (last "
                 f"cycle-to-cycle change {res.summary['cycle_change_Pa'][-1] / MMHG:.3g} mmHg > "
-                f"{case.tolerance_mmHg:g} mmHg); raise max_cycles", iterations=case.max_cycles,
+                f"tolerance_mmHg = {case.tolerance_mmHg:g}); raise max_cycles", iterations=case.max_cycles,
                 residual=res.summary["cycle_change_Pa"][-1])
+            err.partial = _result(case, res, history, net, t0)
+            raise err
         if not calibrate or worst < CALIBRATION_TOL:
             break
         p_mean = _mean_pressures(res, case, names)
@@ -118,6 +120,11 @@ def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalRes
         raise ConvergenceError(f"fetal case '{case.name}': the geometry calibration did not reach "
                                f"{CALIBRATION_TOL:g} in {CALIBRATION_MAXIT} iterations (diameter error "
                                f"{worst:.3g})", iterations=CALIBRATION_MAXIT, residual=worst)
+    return _result(case, res, history, net, t0)
+
+
+def _result(case: FetalCase, res: RunResult, history: list, net, t0: float) -> FetalResult:
+    """The clinical outputs of the last cycle of ``res`` (``periodic`` says whether it is periodic)."""
     outputs = clinical_outputs(res, case)
     outputs["cycles"] = res.summary["cycles"]
     outputs["periodic"] = bool(res.summary["converged"])

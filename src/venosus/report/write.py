@@ -22,6 +22,7 @@ from venosus.report.plots import FIGURES
 from venosus.report.data import (SITES, changed_parameters, ivc_end_drop, reference_source,
                                        thesis_input_differences)
 from venosus.report.html import render_html
+from venosus.io.outputs import written
 from venosus.io.results import write_json
 from venosus.units import MMHG
 
@@ -82,18 +83,35 @@ def write_histories(fres, path) -> Path:
     return path
 
 
+#: every file :func:`write_outputs` writes into its folder
+OUTPUT_FILES = ("summary.json", "histories.csv", *FIGURES, "report.html")
+
+
 def write_outputs(fres, out_dir, scenario: str | None = None) -> dict[str, Path]:
-    """Write summary.json, histories.csv, the PNG figures and report.html; return name -> path."""
+    """Write summary.json, histories.csv, the PNG figures and report.html; return name -> path.
+
+    The data files come first, so that a failure to write a figure or the page still leaves them; an
+    ``OSError`` becomes a one-line :class:`~venosus.errors.OutputError` naming what was written.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths: dict[str, Path] = {}
-    figures = {name: fn(fres, out_dir / name) for name, fn in FIGURES.items()}
-    paths["histories"] = write_histories(fres, out_dir / "histories.csv")
-    files = ["summary.json", "histories.csv", *figures, "report.html"]
-    paths["summary"] = write_json(out_dir / "summary.json", summary_dict(fres, files))
-    for name, p in figures.items():
-        paths[Path(name).stem] = p
+    files = list(OUTPUT_FILES)
+    done: list[str] = []
+    with written(out_dir / "histories.csv", done):
+        paths["histories"] = write_histories(fres, out_dir / "histories.csv")
+    done.append("histories.csv")
+    with written(out_dir / "summary.json", done):
+        paths["summary"] = write_json(out_dir / "summary.json", summary_dict(fres, files))
+    done.append("summary.json")
+    figures = {}
+    for name, fn in FIGURES.items():
+        with written(out_dir / name, done):
+            figures[name] = fn(fres, out_dir / name)
+        paths[Path(name).stem] = figures[name]
+        done.append(name)
     report = out_dir / "report.html"
-    report.write_text(render_html(fres, figures, files, scenario), encoding="utf-8")
+    with written(report, done):
+        report.write_text(render_html(fres, figures, files, scenario), encoding="utf-8")
     paths["report"] = report
     return paths

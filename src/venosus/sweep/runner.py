@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from venosus.io.outputs import output_dir
 from venosus.errors import InputError, VenosusError
 from venosus.sweep.sampling import Sample, expand
 from venosus.sweep.results import (PLOT, RESULTS, SUMMARY_CSV, TABLE, append_record, read_results,
@@ -116,13 +117,30 @@ class SweepRun:
         return sum(r["status"] == "failed" for r in self.records.values())
 
 
+#: the Dask comm protocols a --scheduler address may name (ucx and the like need extra packages)
+SCHEDULER_PROTOCOLS = ("tcp", "tls")
+
+
+def check_scheduler(address: str) -> str:
+    """``--scheduler``: ``tcp://host:port``, ``tls://host:port`` or ``host:port`` (before connecting)."""
+    proto, sep, rest = address.partition("://")
+    if not sep:
+        proto, rest = "tcp", address
+    host, colon, port = rest.rpartition(":")
+    if proto not in SCHEDULER_PROTOCOLS or not colon or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InputError(f"--scheduler {address!r}: expected a Dask scheduler address "
+                         f"{' or '.join(p + '://HOST:PORT' for p in SCHEDULER_PROTOCOLS)} (e.g. tcp://10.0.0.5:8786)")
+    return address
+
+
 def _connect(scheduler: str | None, workers: int):
     from dask.distributed import Client, LocalCluster
 
-    if scheduler:
+    if scheduler is not None:
+        check_scheduler(scheduler)
         try:
             return Client(scheduler, timeout="20s"), None
-        except (OSError, TimeoutError, ValueError) as exc:
+        except (OSError, TimeoutError, ValueError, ImportError, RuntimeError) as exc:
             raise InputError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there "
                              f"({type(exc).__name__}: {exc})") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
@@ -141,10 +159,7 @@ def run_sweep(sweep: str | Path, out: str | Path, *, scheduler: str | None = Non
     t0 = time.perf_counter()
     spec = load_sweep(sweep)
     samples = expand(spec)
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out}: exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(out, files=(RESULTS, TABLE, SUMMARY_CSV, PLOT))
     results = out / RESULTS
     records = read_results(results)
     check_resume(records, samples, spec, results)
@@ -247,6 +262,8 @@ def sweep_command(args) -> int:
                          "workers run the samples (give one of the two)")
     if args.limit is not None and args.limit < 1:
         raise InputError(f"--limit {args.limit}: expected an integer >= 1")
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)
     path = _sweep_path(args.sweep)
     run = run_sweep(path, args.out, scheduler=args.scheduler, workers=args.workers,
                     progress=not args.no_progress and sys.stderr.isatty(),

@@ -16,25 +16,46 @@ import math
 import numpy as np
 
 from venosus.errors import InputError
+from venosus.io.schema import check_number
 
 from venosus.units import MMHG
 
 
-def parse_pressures(text: str) -> np.ndarray:
-    """``start:stop:step`` (stop included) or ``p1,p2,...`` in Pa."""
+#: the most pressures one command evaluates, and their physical range in Pa (a choice: 0-750 mmHg)
+MAX_PRESSURES = 100_000
+PRESSURE_RANGE_PA = (-1e4, 1e5)
+
+
+def parse_pressures(text: str, flag: str = "--pressures") -> np.ndarray:
+    """``start:stop:step`` (stop included) or ``p1,p2,...`` in Pa; finite, in range, bounded in number."""
+    want = f"{flag} '{text}': expected start:stop:step or a comma-separated list of pressures in Pa"
     try:
         if ":" in text:
             parts = [float(x) for x in text.split(":")]
             if len(parts) != 3:
                 raise ValueError
             a, b, h = parts
+            if not all(math.isfinite(x) for x in parts):
+                raise InputError(f"{want}, all finite")
             if h == 0 or (b - a) / h < 0:
-                raise InputError(f"--pressures {text}: step {h:g} does not go from {a:g} to {b:g}")
+                raise InputError(f"{flag} {text}: step {h:g} does not go from {a:g} to {b:g}")
             n = int(math.floor((b - a) / h + 1e-9)) + 1
-            return a + h * np.arange(n)
-        return np.array([float(x) for x in text.split(",") if x.strip()])
+            if n > MAX_PRESSURES:
+                raise InputError(f"{flag} {text}: {n} pressures; at most {MAX_PRESSURES} (take a larger step)")
+            values = a + h * np.arange(n)
+        else:
+            values = np.array([float(x) for x in text.split(",") if x.strip()])
     except ValueError:
-        raise InputError(f"--pressures '{text}': expected start:stop:step or a comma-separated list (Pa)") from None
+        raise InputError(want) from None
+    if values.size == 0:
+        raise InputError(want)
+    if values.size > MAX_PRESSURES:
+        raise InputError(f"{flag}: {values.size} pressures; at most {MAX_PRESSURES}")
+    lo, hi = PRESSURE_RANGE_PA
+    bad = values[~np.isfinite(values) | (values < lo) | (values > hi)]
+    if bad.size:
+        raise InputError(f"{flag}: {bad[0]:g} Pa is not a finite pressure in {lo:g} ... {hi:g} Pa")
+    return values
 
 
 def _geometry_args(p):
@@ -45,11 +66,27 @@ def _geometry_args(p):
     p.add_argument("--lambda-z", type=float, dest="lambda_z", help="axial stretch (default 1 or from file)")
 
 
+#: axial stretch range (a choice: veins in situ are stretched 1.0-1.6; a shortening below 0.5 folds)
+LAMBDA_Z = (0.5, 3.0)
+#: geometry flags (m) and their physical range (a choice: capillaries to the aorta)
+GEOMETRY_FLAGS = {"Ri": (1e-5, 0.05), "H": (1e-6, 0.02), "Ro": (1e-5, 0.07), "ri_over_h": (0.5, 200.0),
+                  "A0": (1e-12, 1e-2)}
+
+
+def _check_geometry_flags(args) -> None:
+    for name, (lo, hi) in GEOMETRY_FLAGS.items():
+        v = getattr(args, name, None)
+        if v is not None:
+            flag = "--" + name.replace("_", "-")
+            check_number(v, flag, lo=lo, hi=hi, unit="" if name == "ri_over_h" else ("m^2" if name == "A0" else "m"))
+
+
 def _model(args):
     from venosus.fitting.result import read_params_file
     from venosus.wall.models import make_material, parse_param_options
     from venosus.wall.tube import TubeGeometry
 
+    _check_geometry_flags(args)
     pf = None
     if args.params_file:
         pf = read_params_file(args.params_file)
@@ -78,8 +115,7 @@ def _model(args):
     else:
         raise InputError("give the wall thickness: --H, --Ro or --ri-over-h")
     lz = args.lambda_z if args.lambda_z is not None else (pf.lambda_z if pf else 1.0)
-    if not lz > 0:
-        raise InputError(f"--lambda-z {lz}: expected > 0")
+    check_number(lz, "--lambda-z", lo=LAMBDA_Z[0], hi=LAMBDA_Z[1])
     return material, geom, lz
 
 
@@ -92,6 +128,11 @@ def _write_csv(path, header, cols):
 
 
 def cmd_inflate(args) -> int:
+    from venosus.io.outputs import output_file
+
+    output_file(args.out)
+    if not 1 <= args.n_elements <= 10_000:
+        raise InputError(f"--n-elements {args.n_elements}: expected 1 ... 10000")
     material, geom, lz = _model(args)
     p = parse_pressures(args.pressures)
     if material.kappa is None:
@@ -112,14 +153,28 @@ def cmd_inflate(args) -> int:
 
 
 def cmd_fit(args) -> int:
+    from venosus.errors import ConvergenceError
     from venosus.fitting import chapter6, chapter7
     from venosus.fitting.data import read_inflation_csv
+    from venosus.fitting.quality import assess
+    from venosus.io.outputs import output_file, written
     from venosus.fitting.geometry import subtract_unloaded_offset, thickness_geometry, unloaded_radius
 
+    out = output_file(args.out)
+    if args.plot:
+        output_file(args.plot, "--plot")
+    check_number(args.a1_min, "--a1-min", lo=0.0, hi=1e6, unit="Pa")
+    if not 0 <= args.bootstrap <= 10_000:
+        raise InputError(f"--bootstrap {args.bootstrap}: expected 0 ... 10000 refits")
+    if args.seed < 0:
+        raise InputError(f"--seed {args.seed}: expected an integer >= 0")
+    _check_geometry_flags(args)
     data = read_inflation_csv(args.data, radius_noise=args.radius_noise)
     if args.subtract_p0:
         data = subtract_unloaded_offset(data)
     lz = args.lambda_z if args.lambda_z is not None else data.meta.get("lambda_z", 1.0)
+    check_number(lz, "--lambda-z" if args.lambda_z is not None else f"{args.data}: lambda_z", lo=LAMBDA_Z[0],
+                 hi=LAMBDA_Z[1])
     if args.model == "iso-exp":
         Ri = unloaded_radius(data, args.Ri)
         geom = thickness_geometry(data, Ri, H=args.H, Ro=args.Ro, ri_over_h=args.ri_over_h, A0=args.A0)
@@ -146,7 +201,12 @@ def cmd_fit(args) -> int:
             res = chapter7.fit_alg2(data, lz, A0)
         else:
             raise InputError(f"--method {method}: for fiber use direct or alg2")
-    res.write(args.out)
+    res, problem = assess(res, data)
+    with written(out):
+        res.write(out)
+    if problem:
+        raise ConvergenceError(f"wall fit {args.data}: {problem}; {out} holds the best parameters found, "
+                               f"with \"converged\": false", residual=res.rms_pressure_Pa)
     print(f"wrote {args.out}: {res.model} {res.method}, " +
           ", ".join(f"{k}={v:.4g}" for k, v in res.params.items()) +
           f"; Ri={res.geometry.Ri:.4g} m, Ro={res.geometry.Ro:.4g} m; rms {res.rms_pressure_Pa / MMHG:.3g} mmHg")
@@ -164,6 +224,12 @@ def cmd_fit(args) -> int:
 def cmd_pwv(args) -> int:
     from venosus.wall.pressure_area import fit_exponential_law, pressure_area
 
+    from venosus.io.outputs import output_file
+
+    for flag, path in (("--out", args.out), ("--plot", args.plot)):
+        if path:
+            output_file(path, flag)
+    check_number(args.rho, "--rho", lo=500.0, hi=2000.0, unit="kg/m^3")
     material, geom, lz = _model(args)
     p = parse_pressures(args.pressures)
     pa = pressure_area(material, geom, lz, p, rho=args.rho)

@@ -16,6 +16,7 @@ file, the line and column, the value and what was expected.
 from __future__ import annotations
 
 import csv
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -97,6 +98,8 @@ def validate(data: InflationData, radius_noise: float = 0.01) -> None:
     A radius may drop by up to ``radius_noise`` times the largest radius between consecutive
     points of increasing pressure (measurement noise); more is an error.
     """
+    if not (isinstance(radius_noise, (int, float)) and math.isfinite(radius_noise) and 0 <= radius_noise <= 0.5):
+        raise InputError(f"--radius-noise {radius_noise!r}: expected a finite fraction 0 ... 0.5 of the largest radius")
     p, ri, Fz = data.p, data.ri, data.Fz
     if p.ndim != 1 or ri.shape != p.shape or (Fz is not None and Fz.shape != p.shape):
         raise InputError(f"{data.source}: pressure, radius and force columns must have equal lengths")
@@ -130,6 +133,11 @@ def validate(data: InflationData, radius_noise: float = 0.01) -> None:
         raise InputError(f"{_where(data, i, 'ri')}: inner radius {ri[i]:g} m shrinks by {drop[k - 1]:g} m "
                          f"while the pressure rises to {p[i]:g} Pa (more than the noise allowance "
                          f"{tol:g} m)")
+    rise = float(ri[o[-1]] - ri[o[0]])
+    if not rise > tol:
+        raise InputError(f"{data.source}: the inner radius rises by {rise:.3g} m from {p[o[0]]:g} to {p[o[-1]]:g} Pa, "
+                         f"not more than the noise allowance {tol:.3g} m (--radius-noise): no wall law can be "
+                         f"fitted to data that do not rise with pressure")
 
 
 def _unit(col: str, table: dict, source: str, line: int) -> tuple[str, float]:

@@ -39,7 +39,7 @@ def test_user_waveform_is_interpolated_linearly(tmp_path):
     assert f(0.9) == pytest.approx(1.0)          # halfway 0.2 -> 0 (closing the period)
     path.write_text("t_over_T,PW\n0.0,0.0\n0.5,nope\n")
     forcing.load.cache_clear()
-    with pytest.raises(InputError, match="row 3"):
+    with pytest.raises(InputError, match="line 3: expected two numbers"):
         forcing.load(str(path))
 
 
@@ -50,3 +50,15 @@ def test_ramp_and_bad_values():
         forcing.IVCForcing(P0=0.0, PA=1.0, period=0.0)
     with pytest.raises(InputError, match="PA"):
         forcing.IVCForcing(P0=0.0, PA=float("nan"), period=0.43)
+
+
+def test_bad_rows_are_refused_at_load_with_their_file_line(tmp_path):
+    path = tmp_path / "pw.csv"
+    for body, expected in (("0.0,0.0\n# a comment\n0.3,nan\n", "line 4: PW = nan"),
+                           ("0.0,0.0\n0.3,1.5\n", "line 3: PW = 1.5: expected 0 <= PW <= 1"),
+                           ("0.0,0.0\n0.3,0.5\n0.2,0.5\n", "line 4: t_over_T = 0.2 is not after 0.3"),
+                           ("0.0,0.0\n1.0,0.5\n", "line 3: t_over_T = 1.0")):
+        path.write_text("t_over_T,PW\n" + body)
+        forcing.load.cache_clear()
+        with pytest.raises(InputError, match=expected):
+            forcing.load(str(path))

@@ -30,6 +30,7 @@ def suggest(key: str, valid: list[str] | tuple[str, ...]) -> str:
     A valid key that extends the given one (a missing unit suffix, ``D_DVout`` -> ``D_DVout_mm``) wins
     over the closest spelling.
     """
+    valid = [v for v in valid if str(v) != str(key)]  # never suggest the word that was given
     longer = sorted((str(v) for v in valid if str(v).startswith(f"{key}_")), key=len)
     if key and longer:
         return f" (did you mean '{longer[0]}'?)"

@@ -75,20 +75,28 @@ def load(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray]:
     else:
         src = "venosus/data/ivc_waveform.csv"
         text = resources.files("venosus").joinpath("data/ivc_waveform.csv").read_text()
-    lines = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
-    if not lines or lines[0].replace(" ", "") != "t_over_T,PW":
-        raise InputError(f"{src}: line 1: expected the header 't_over_T,PW', got '{lines[0] if lines else ''}'")
+    lines = [(k, ln.strip()) for k, ln in enumerate(text.splitlines(), 1) if ln.strip() and not ln.startswith("#")]
+    if not lines or lines[0][1].replace(" ", "") != "t_over_T,PW":
+        k, got = lines[0] if lines else (1, "")
+        raise InputError(f"{src}: line {k}: expected the header 't_over_T,PW', got '{got}'")
     rows = []
-    for k, ln in enumerate(lines[1:], 2):
+    for k, ln in lines[1:]:
         try:
             a, b = (float(x) for x in ln.split(","))
         except ValueError:
-            raise InputError(f"{src}: row {k}: expected two numbers 't_over_T,PW', got '{ln}'") from None
+            raise InputError(f"{src}: line {k}: expected two numbers 't_over_T,PW', got '{ln}'") from None
+        if not (math.isfinite(a) and 0.0 <= a < 1.0):
+            raise InputError(f"{src}: line {k}: t_over_T = {ln.split(',')[0].strip()}: expected a phase 0 <= t/T < 1")
+        if not (math.isfinite(b) and 0.0 <= b <= 1.0):
+            raise InputError(f"{src}: line {k}: PW = {ln.split(',')[1].strip()}: expected 0 <= PW <= 1 (PW is "
+                             f"normalised: P0W = P0 + PA PW, Eq. 8.22)")
+        if rows and a <= rows[-1][0]:
+            raise InputError(f"{src}: line {k}: t_over_T = {a:g} is not after {rows[-1][0]:g} (expected increasing)")
         rows.append((a, b))
+    if len(rows) < 4:
+        raise InputError(f"{src}: {len(rows)} rows; expected at least 4 (t_over_T, PW) rows")
     s = np.array([r[0] for r in rows])
     pw = np.array([r[1] for r in rows])
-    if len(s) < 4 or np.any(np.diff(s) <= 0) or s[0] < 0 or s[-1] >= 1:
-        raise InputError(f"{src}: t_over_T must increase within [0, 1) over at least 4 rows")
     s.setflags(write=False)  # cached: shared by every caller
     pw.setflags(write=False)
     return s, pw

@@ -26,8 +26,15 @@ PARTS = (
 )
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (the flag, the value, what was expected), exit status 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="venosus", description="venosus: biomechanics of fetal veins (Leinan 2012), one command per part")
     parser.add_argument("--version", action="version", version=f"venosus {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")

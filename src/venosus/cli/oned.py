@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -54,11 +55,12 @@ def cmd_run(args) -> int:
         raise InputError("give --cycles or --t-end, not both")
     if args.cycles is not None and args.cycles < 1:
         raise InputError(f"--cycles: {args.cycles} must be >= 1")
-    if args.t_end is not None and not args.t_end > 0:
-        raise InputError(f"--t-end: {args.t_end} must be > 0")
+    if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
+        raise InputError(f"--t-end {args.t_end}: expected a finite time > 0 (s)")
     out = output_dir(args.out, files=("probes.csv", "summary.json", "probes.png"))
     net, opts = load_network(args.network)
     sim = Simulation(net, opts)
+    sim.plan(t_end=args.t_end, cycles=args.cycles)  # a run that cannot fit is refused before any file
     columns = ["t"] + [f"{n}.{k}" for n in sim.sample() for k in ("p", "q", "A")]
     writer = CsvRowWriter(out / "probes.csv", columns)
     show = not args.no_progress and sys.stderr.isatty()

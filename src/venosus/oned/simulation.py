@@ -19,8 +19,13 @@ from venosus.errors import ConvergenceError, InputError, StabilityError
 from venosus.oned import status, stepper
 from venosus.oned.assembly import assemble
 from venosus.oned.junctions import JUNCTION_MAXIT, JUNCTION_TOL
-from venosus.oned.kernels import area_from_pressure, update_pressure
+from venosus.oned.kernels import area_from_pressure, cfl_rate, update_pressure
 from venosus.oned.network import Network, SolverOptions
+
+#: bounds on one run (a choice): output rows held in memory (5e6 rows x 3 values per probe), and node
+#: updates (2e11: about two hours on one core at 30 M node updates/s, README "Speed")
+MAX_OUTPUT_ROWS = 5_000_000
+MAX_NODE_UPDATES = 2e11
 
 
 @dataclass
@@ -88,6 +93,50 @@ class Simulation:
             j = min(int(math.floor(x)), n - 2)
             out[probe.name] = (self.a.off[v] + j, x - j)
         return out
+
+    def plan(self, t_end: float | None = None, cycles: int | None = None):
+        """``(t_end, cycles, period, n_cycle, n_out)`` of a run (see :meth:`run`), its size checked
+        (:meth:`check_work`) before anything runs."""
+        o = self.options
+        cycles = cycles if cycles is not None else (o.cycles if t_end is None else None)
+        t_end = t_end if t_end is not None else (o.t_end if cycles is None else None)
+        period = o.period or self.signal_period()
+        t0 = self.t
+        if cycles is not None:
+            if period is None:
+                raise InputError(f"{self.net.source}: solver.period: a periodic run needs the period "
+                                 f"(give solver.period, or use a periodic inflow table)")
+            t_end = t0 + cycles * period
+            n_cycle = max(1, round(period / o.output_interval))
+            n_out = cycles * n_cycle
+        elif t_end is None:
+            raise InputError(f"{self.net.source}: solver: give t_end or cycles")
+        elif not math.isfinite(t_end):
+            raise InputError(f"{self.net.source}: t_end = {t_end!r} s: expected a finite time")
+        elif not t_end > t0:
+            raise InputError(f"{self.net.source}: t_end = {t_end:g} s is not after the current time "
+                             f"{t0:g} s (t_end is absolute; cycles count from now)")
+        else:
+            n_cycle = None
+            n_out = max(10, math.ceil((t_end - t0) / o.output_interval - 1e-9))
+        self.check_work(t_end - t0, n_out)
+        return t_end, cycles, period, n_cycle, n_out
+
+    def check_work(self, span: float, n_out: int) -> None:
+        """Refuse a run whose output rows or node updates cannot fit (estimated from the initial CFL step)."""
+        a, o = self.a, self.options
+        if n_out > MAX_OUTPUT_ROWS:
+            raise InputError(f"{self.net.source}: {span:.4g} s of simulated time at output_interval "
+                             f"{o.output_interval:g} s is {n_out:.3g} output rows; at most {MAX_OUTPUT_ROWS:.0e} "
+                             f"(shorten t_end / cycles)")
+        rate = max(cfl_rate(self.A, self.q, self.dpdA, a.off[v], a.off[v + 1], a.dz[v], self.net.blood.density,
+                            a.deltas[v]) for v in range(len(a.dz)))
+        dt = o.dt or (o.cfl / rate if rate > 0 else float("inf"))
+        work = span / dt * self.nodes
+        if work > MAX_NODE_UPDATES:
+            raise InputError(f"{self.net.source}: {span:.4g} s of simulated time is about {span / dt:.3g} steps "
+                             f"of {self.nodes} nodes ({work:.2g} node updates, the initial CFL step {dt:.3g} s); "
+                             f"at most {MAX_NODE_UPDATES:.0e} (hours on one core: shorten t_end / cycles)")
 
     @property
     def nodes(self) -> int:
@@ -184,25 +233,8 @@ class Simulation:
         periodic runs) and handed to ``writer.row(t, values)`` as they are computed.
         """
         o = self.options
-        cycles = cycles if cycles is not None else (o.cycles if t_end is None else None)
-        t_end = t_end if t_end is not None else (o.t_end if cycles is None else None)
-        period = o.period or self.signal_period()
         t0 = self.t
-        if cycles is not None:
-            if period is None:
-                raise InputError(f"{self.net.source}: solver.period: a periodic run needs the period "
-                                 f"(give solver.period, or use a periodic inflow table)")
-            t_end = t0 + cycles * period
-            n_cycle = max(1, round(period / o.output_interval))
-            n_out = cycles * n_cycle
-        elif t_end is None:
-            raise InputError(f"{self.net.source}: solver: give t_end or cycles")
-        elif not t_end > t0:
-            raise InputError(f"{self.net.source}: t_end = {t_end:g} s is not after the current time "
-                             f"{t0:g} s (t_end is absolute; cycles count from now)")
-        else:
-            n_cycle = None
-            n_out = max(10, math.ceil((t_end - t0) / o.output_interval - 1e-9))
+        t_end, cycles, period, n_cycle, n_out = self.plan(t_end, cycles)
         times = np.linspace(t0, t_end, n_out + 1)
         self.status.reset_run_statistics()
         names = list(self._probe_nodes)

@@ -118,7 +118,7 @@ def _cfd(args) -> int:
                                 "histories.png"))
     if args.ivc_waveform:
         load(args.ivc_waveform)  # a bad table is refused before any meshing
-    check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0)
+    check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0, hi=30.0, unit="mmHg")
     cfg = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
                         solver=args.solver, wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
                         fields_every=args.fields_every, ivc_waveform=args.ivc_waveform or "",

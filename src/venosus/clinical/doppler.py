@@ -74,6 +74,8 @@ def _check(name: str, value: float, *, lo: float, lo_open: bool, hi: float | Non
 def flow(args: DopplerInputs) -> dict:
     """The result of ``doppler flow`` as a dict of clinical-unit values (JSON keys; None: not measured)."""
     h = _check("--h", args.h, lo=0.0, lo_open=True, hi=1.0)
+    if not 0 <= args.seed < 2**63:
+        raise InputError(f"--seed {args.seed}: expected an integer >= 0")
     h_sd = _check("--h-sd", args.h_sd, lo=0.0, lo_open=False, hi=1.0)
     d_sd = _check("--diameter-sd-mm", args.diameter_sd_mm, lo=0.0, lo_open=False, hi=MAX_DIAMETER_MM, unit="mm") * 1e-3
     v_sd = _check("--vmax-sd-cm-s", args.vmax_sd_cm_s, lo=0.0, lo_open=False, hi=MAX_VMAX_CM_S, unit="cm/s") * 1e-2
@@ -127,8 +129,7 @@ def _monte_carlo(n: int, seed: int, h, h_sd, v, v_sd, a_mean, d_mean, d_sd) -> d
     ``pi/4 (2 delta D_mean + delta^2)``."""
     if not 2 <= n <= MAX_MONTE_CARLO:
         raise InputError(f"--monte-carlo {n}: expected 2 ... {MAX_MONTE_CARLO} samples (or 0 for off)")
-    if not 0 <= seed < 2**63:
-        raise InputError(f"--seed {seed}: expected an integer >= 0")
+
     rng = np.random.default_rng(seed)
     hs = h + h_sd * rng.standard_normal(n)
     vs = v + v_sd * rng.standard_normal(n)

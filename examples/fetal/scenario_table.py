@@ -26,12 +26,41 @@ def main() -> None:
     ref = ["thesis case 2 (3D FSI)"] + [COLUMNS[0][2].format(REFERENCE_CASE2["Qsplit_DV_IUV"]),
                                         "0.26", "65", "0.52", "0.07", "", "", "", ""]
     print("| " + " | ".join(ref) + " |")
+    results = {}
     for name in builtin_names():
         r = run_case(load_scenario(name))
         o, f = r.outputs, r.features
+        results[name] = (o, f)
         cells = [name] + [fmt.format(o[key]) for key, _, fmt in COLUMNS]
         cells += [f"{f['S_cm_s']:.0f} / {f['D_cm_s']:.0f} / {f['A_cm_s']:.0f}", str(o["cycles"])]
         print("| " + " | ".join(cells) + " |", flush=True)
+    check(results)
+
+
+def check(results: dict) -> None:
+    """The table's rows against independent references (the script's final assertion):
+
+    - thesis Table 8.4: PIV at the DV inlet rises with the IVC amplitude (cases 1-3: 0.21 < 0.52 < 0.98)
+      while the split falls (0.60 > 0.56 > 0.51); the narrow DV outlet of case 6 lowers the split
+      (0.31 against 0.56);
+    - Eq. 8.21 by hand at 36 weeks: Q_DV / Q_UV = (Q_DV / Q_IUV) x Q0 / Q_UV = split x 96.7 / 205.2
+      (the model's Q_IUV is Q0 to its periodicity, 0.2 %);
+    - Fig. 2.3 (Kiserud and Acharya): a raised end-diastolic pressure lowers the A-wave velocity, a
+      further raised one reverses it (A < 0); a normal waveform has S > D > A > 0.
+    """
+    o = {name: r[0] for name, r in results.items()}
+    f = {name: r[1] for name, r in results.items()}
+    assert o["case1"]["PIV_DVin"] < o["case2"]["PIV_DVin"] < o["case3"]["PIV_DVin"]
+    assert o["case1"]["Qsplit_DV_IUV"] > o["case2"]["Qsplit_DV_IUV"] > o["case3"]["Qsplit_DV_IUV"]
+    assert o["case6"]["Qsplit_DV_IUV"] < o["case2"]["Qsplit_DV_IUV"]
+    for name in ("reference", "case1", "case2", "case3", "case6", "raised_liver_resistance",
+                 "raised_end_diastolic_pressure", "reversed_a_wave"):
+        want = o[name]["Qsplit_DV_IUV"] * 96.7 / 205.2
+        assert abs(o[name]["Q_DV_over_Q_UV"] / want - 1) < 2e-3, (name, o[name]["Q_DV_over_Q_UV"], want)
+    ref = f["reference"]
+    assert ref["S_cm_s"] > ref["D_cm_s"] > ref["A_cm_s"] > 0
+    assert f["raised_end_diastolic_pressure"]["A_cm_s"] < ref["A_cm_s"]
+    assert f["reversed_a_wave"]["A_cm_s"] < 0 < f["raised_end_diastolic_pressure"]["A_cm_s"]
 
 
 if __name__ == "__main__":

@@ -98,21 +98,40 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
     text = []
+    used = []
     if "cases" in args.only:
         rows = {c: run(out, c, args.grid, 0.3, args.cycles, args.ranks) for c in (1, 6, 9)}
+        used += [s for s in rows.values() if s]
         text += ["## Cases 1, 6, 9 (rigid CFD) against Table 8.4", ""]
         text += cases_table({c: s for c, s in rows.items() if s}) + [""]
     if "notch" in args.only:
         rows = {r: run(out, 2, args.grid, r, args.cycles, args.ranks) for r in (0.15, 0.3, 0.6, 1.0, 1.5, 2.0)}
+        used += [s for s in rows.values() if s]
         text += [f"## Notch-radius sensitivity (case 2, grid {args.grid})", ""]
         text += notch_table({r: s for r, s in rows.items() if s}) + [""]
     if "grids" in args.only:
         rows = {g: run(out, 2, g, 0.3, args.cycles if g <= 2 else args.fine_cycles, args.ranks) for g in args.grids}
+        used += [s for s in rows.values() if s]
         text += ["## Grid sensitivity (case 2) like Table 8.5", ""]
         text += grids_table({g: s for g, s in rows.items() if s}) + [""]
     print("\n".join(text))
     (out / "tables.md").write_text("\n".join(text) + "\n")
+    check(used)
     return 0
+
+
+def check(summaries: list[dict]) -> None:
+    """Every run in the tables against independent references (the script's final assertion): what
+    enters leaves (|mass balance| below 1e-6 of the inflow: the discrete incompressibility), and the
+    calibrated isthmus gives the Doppler sample volume the mean diameter D_DVin of the case's
+    Table 8.4 row (Sec. 8.2.2), as measured on the mesh's three sections, within 2 % (grid 1)."""
+    from venosus.thesis import case_inputs
+
+    for s in summaries:
+        name = f"case {s['case']} grid {s['grid']} notch {s['notch_radius_mm']:g}"
+        assert abs(s["extra"]["mass_balance_rel"]) < 1e-6, (name, s["extra"]["mass_balance_rel"])
+        d_dvin = case_inputs(s["case"])["D_DVin_mm"]
+        assert abs(s["extra"]["D_DVin_sections_mm"] / d_dvin - 1) < 0.02, (name, s["extra"]["D_DVin_sections_mm"])
 
 
 if __name__ == "__main__":

@@ -55,6 +55,26 @@ def main(out: Path) -> None:
     print(f"Fig. 7.7 (mean parameters, lambda_z = 1): c = {pa.c[0]:.2f} m/s at 0 mmHg, "
           f"{np.interp(5 * MMHG, pa.p, pa.c):.2f} at 5 mmHg, {pa.c[-1]:.2f} at 12 mmHg")
     plot_pwv(pa, out / "fig_7_7_pwv.png")
+    check(res, m, g, pa)
+
+
+def check(res, m, g, pa) -> None:
+    """The results against independent references (the script's final assertion):
+
+    - the mean b over the nine specimens lies within the standard error of the thesis' mean,
+      8.55 +/- 4.22 / sqrt(9) = 8.55 +/- 1.41 (Sec. 7.3);
+    - Fig. 7.7: the wave speed rises with pressure, and at 5 mmHg it is Bramwell-Hill's
+      sqrt(A / (rho dA/dp)) with dA/dp by a central difference (+/- 1 Pa) of the inflated tube, not the
+      analytic compliance the table uses (to the O(dp^2) of the difference)."""
+    from venosus.wall.tube import inflate
+
+    b = np.array([r["b"] for r in res])
+    assert b.size == 9 and abs(b.mean() - 8.55) < 4.22 / 3.0, b.mean()
+    assert np.all(np.diff(pa.c) > 0)
+    ri = inflate(m, g, 1.0, np.array([-1.0, 0.0, 1.0]) + 5 * MMHG).ri
+    area = np.pi * ri ** 2
+    c_fd = np.sqrt(area[1] / (1060.0 * (area[2] - area[0]) / 2.0))
+    assert abs(np.interp(5 * MMHG, pa.p, pa.c) / c_fd - 1) < 1e-3, (np.interp(5 * MMHG, pa.p, pa.c), c_fd)
 
 
 if __name__ == "__main__":

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
+
+from tests.conftest import read_table
 
 from venosus.errors import InputError
 from venosus.lumped import (Resistance, UVCompartment, characteristic_impedance,
@@ -59,10 +59,13 @@ def test_characteristic_impedance_closed_form():
     assert characteristic_impedance(1060.0, 1.2, A) == pytest.approx(1060 * 1.2 / A)
     z = characteristic_impedance(1060.0, np.array([1.0, 2.0]), A)
     assert z.shape == (2,) and z[1] == pytest.approx(2 * z[0])
-    # Eq. 9.19: rho c / A = 1 / (C' c) when c^2 = A / (rho C')
+    # Eq. 9.19: rho c / A = 1 / (C' c) when c^2 = A / (rho C'); by hand: A = 2.0106e-6 m^2,
+    # C' = 1e-10 m^2/Pa -> c = sqrt(2.0106e-6 / 1.06e-7) = 4.3552 m/s, 1 / (C' c) = 2.2961e9 Pa s/m^3
     Cp = 1e-10
     c = np.sqrt(A / (1060.0 * Cp))
-    assert characteristic_impedance_from_compliance(Cp, c) == pytest.approx(characteristic_impedance(1060.0, c, A))
+    assert c == pytest.approx(4.3552, rel=1e-4)
+    assert characteristic_impedance_from_compliance(Cp, c) == pytest.approx(2.2961e9, rel=1e-4)
+    assert characteristic_impedance(1060.0, c, A) == pytest.approx(2.2961e9, rel=1e-4)
 
 
 @pytest.mark.parametrize("args", [(0.0, 1.0, 1e-6), (1060.0, -1.0, 1e-6), (1060.0, 1.0, 0.0),
@@ -82,13 +85,8 @@ def test_resistance_closed_form():
         Resistance(R=-1.0)
 
 
-TABLE = Path("/work/shared/spec/tables/table_8_1_to_8_3_dv_model_inputs.csv")
-
-
-@pytest.mark.skipif(not TABLE.exists(), reason="spec tables not available")
 def test_presets_match_table_8_3_csv():
-    rows = {r["name"]: float(r["value"]) for r in csv.DictReader(
-        line for line in TABLE.read_text().splitlines() if not line.startswith("#"))}
+    rows = {r["name"]: float(r["value"]) for r in read_table("table_8_1_to_8_3_dv_model_inputs.csv")}
     ivc, her = presets.ivc_windkessel(zc=1e7), presets.her_windkessel(zc=1e7)
     assert ivc.R2 == pytest.approx(rows["Rc_IVC"] * MMHG_S_PER_ML)
     assert ivc.C == pytest.approx(rows["C_IVC"] * ML_PER_MMHG)

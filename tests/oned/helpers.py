@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import copy
-from pathlib import Path
 
+from tests.conftest import BENCHMARKS, REPO  # noqa: F401  (BENCHMARKS: re-exported for the 1D tests)
 from venosus.oned.config import read_native
 from venosus.oned.simulation import Simulation
 
-REPO = Path(__file__).resolve().parents[2]
-BENCHMARKS = REPO.parent / "shared" / "benchmarks" / "openbf-models"
 
 RHO = 1000.0
 V1 = {"area": 78.5e-6, "wall": {"laplace": {"beta": 324.97e3}}}

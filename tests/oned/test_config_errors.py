@@ -14,11 +14,12 @@ from pathlib import Path
 import pytest
 import yaml
 
+from tests.conftest import BENCHMARKS, require
 from venosus.cli import main
 from venosus.errors import InputError
 from venosus.oned.config import load_network
 
-OPENBF = Path("/work/shared/benchmarks/openbf-models")
+OPENBF = BENCHMARKS
 COW = OPENBF / "alastruey2007" / "circle_of_willis.yaml"
 IBIF = OPENBF / "boileau2015" / "ibif" / "ibif.yaml"
 
@@ -394,12 +395,12 @@ def test_bad_wall_table(tmp_path, capsys):
 # -- openBF files -------------------------------------------------------------------------------------
 
 def test_openbf_circle_of_willis_misspelt_key(capsys):
-    check_error(COW, capsys, "network[0].gamma profile", "unknown key 'gamma profile'",
+    check_error(require(COW), capsys, "network[0].gamma profile", "unknown key 'gamma profile'",
                  "did you mean 'gamma_profile'?")
 
 
 def test_openbf_circle_of_willis_missing_inlet_file(tmp_path, capsys):
-    text = COW.read_text().replace("gamma profile", "gamma_profile")
+    text = require(COW).read_text().replace("gamma profile", "gamma_profile")
     path = write(tmp_path, text, "cow.yaml")
     # its wk3 outlets give R1 and Cc only: a clear error, not a guess
     check_error(path, capsys, "network[7].R2", "missing", "three-element Windkessel")
@@ -409,6 +410,7 @@ def test_openbf_circle_of_willis_missing_inlet_file(tmp_path, capsys):
 
 
 def _ibif(tmp_path, change) -> Path:
+    require(IBIF)
     shutil.copy(IBIF.parent / "ibif_inlet.dat", tmp_path / "ibif_inlet.dat")
     d = yaml.safe_load(IBIF.read_text())
     change(d)

@@ -19,13 +19,13 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from tests.conftest import BENCHMARKS, REPO, require
 from venosus.errors import InputError
 from venosus.oned.config import load_network
 from venosus.oned.network import Network, SolverOptions
 
-ROOT = Path(__file__).resolve().parents[2]
-BIFURCATION = ROOT / "examples" / "oned" / "bifurcation.yaml"
-IBIF = Path("/work/shared/benchmarks/openbf-models/boileau2015/ibif/ibif.yaml")
+BIFURCATION = REPO / "examples" / "oned" / "bifurcation.yaml"
+IBIF = BENCHMARKS / "boileau2015" / "ibif" / "ibif.yaml"
 
 FUZZ = settings(max_examples=int(os.environ.get("VENOSUS_FUZZ_EXAMPLES", "100")), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -84,7 +84,8 @@ def assert_loads_or_input_error(path: Path) -> None:
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory) -> Path:
     d = tmp_path_factory.mktemp("fuzz")
-    shutil.copy(IBIF.parent / "ibif_inlet.dat", d / "ibif_inlet.dat")
+    if IBIF.exists():  # the openBF mutations need its inlet table; the other fuzzers do not
+        shutil.copy(IBIF.parent / "ibif_inlet.dat", d / "ibif_inlet.dat")
     (d / "q.dat").write_text("0 0\n0.5 1e-6\n1.0 0\n")
     return d
 
@@ -195,10 +196,11 @@ def mutated(draw, original: dict, rounds: int = 3):
 
 
 BIF_DATA = yaml.safe_load(BIFURCATION.read_text())
-IBIF_DATA = yaml.safe_load(IBIF.read_text())
+IBIF_DATA = yaml.safe_load(IBIF.read_text()) if IBIF.exists() else {}  # absent: its tests skip
 
 
 def test_originals_load(workdir):
+    require(IBIF)
     for name, data in (("bif.yaml", BIF_DATA), ("ibif.yaml", IBIF_DATA)):
         path = workdir / name
         path.write_text(dump(data))
@@ -214,6 +216,7 @@ def test_mutated_bifurcation(workdir, data):
     assert_loads_or_input_error(path)
 
 
+@pytest.mark.skipif(not IBIF.exists(), reason=f"openBF benchmark {IBIF} not found (shared folder absent)")
 @FUZZ
 @given(data=mutated(IBIF_DATA))
 def test_mutated_openbf(workdir, data):

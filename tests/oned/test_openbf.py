@@ -8,18 +8,18 @@ from __future__ import annotations
 
 import math
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
+from tests.conftest import BENCHMARKS, require
 from venosus.oned import boundaries as bc
 from venosus.oned.config import load_network
 from venosus.oned.openbf import openbf_h0
 from venosus.units import MMHG
 
-MODELS = Path("/work/shared/benchmarks/openbf-models")
+MODELS = BENCHMARKS
 ADAN56 = MODELS / "boileau2015" / "adan56" / "adan56.yaml"
 IBIF = MODELS / "boileau2015" / "ibif" / "ibif.yaml"
 
@@ -32,11 +32,13 @@ def beta_readme(E, h0, A0):
 
 @pytest.fixture(scope="module")
 def adan():
+    require(ADAN56)
     return load_network(ADAN56), yaml.safe_load(ADAN56.read_text())
 
 
 @pytest.fixture(scope="module")
 def ibif():
+    require(IBIF)
     return load_network(IBIF), yaml.safe_load(IBIF.read_text())
 
 
@@ -148,6 +150,7 @@ def test_ibif(ibif):
 
 
 def _ibif_copy(tmp_path, change):
+    require(IBIF)
     shutil.copy(IBIF.parent / "ibif_inlet.dat", tmp_path / "ibif_inlet.dat")
     d = yaml.safe_load(IBIF.read_text())
     change(d)

@@ -19,6 +19,7 @@ import time
 import numpy as np
 import pytest
 
+from tests.fetal.circuit_estimate import estimate
 from venosus.fetal.network import DV_SEGMENTS
 
 from venosus.cli import main
@@ -134,6 +135,11 @@ def test_figures_are_valid_non_blank_pngs(written, name):
 
 
 def test_figure_data_pressure_paths_and_flows(fres):
+    """Figure data against independent numbers: the lumped-circuit estimate of the case
+    (tests/fetal/circuit_estimate.py, tolerances of tests/fetal/test_model.py::CIRCUIT_REL), the
+    Sec. 8.2.2 reservoir pressures and Haugen's measured flows (Table 8.1-8.3 rows Q_DV_measured,
+    Q_LPV_measured), which the thesis' case-2 split reproduces (Sec. 8.4: 0.56, "the same as reported")."""
+    est = estimate(fres.case)
     paths = path_pressures(fres)
     dv, lpv = paths
     assert [v[0] for v in dv["vessels"]] == ["IUV"] + [f"DV{k + 1}" for k in range(DV_SEGMENTS)]
@@ -142,19 +148,29 @@ def test_figure_data_pressure_paths_and_flows(fres):
     assert np.all(np.diff(dv["x_mm"]) > 0)
     assert np.all(dv["min"] <= dv["mean"]) and np.all(dv["mean"] <= dv["max"])
     # flow runs down the pressure: UV highest, the IVC end lowest
-    assert dv["mean"][0] == pytest.approx(fres.outputs["p_UV_mmHg"], rel=1e-9)
+    assert dv["mean"][0] == pytest.approx(est["p_UV_mmHg"], abs=0.1)
     assert dv["mean"][0] == max(dv["mean"]) and dv["mean"][-1] > dv["end"]["mean"]
-    assert dv["end"]["mean"] == pytest.approx(fres.outputs["p_IVC_mmHg"], rel=1e-9)
-    assert lpv["end"]["mean"] == pytest.approx(fres.case.P0_HeR_mmHg)
+    # the IVC reservoir's cycle mean P0 + PA <PW> (Eq. 8.22): 1.4 + 3 x 0.3536 mmHg
+    assert dv["end"]["mean"] == pytest.approx(est["p_IVC_mmHg"], rel=1e-6)
+    assert dv["end"]["mean"] == pytest.approx(2.461, abs=1e-3)
+    assert lpv["end"]["mean"] == pytest.approx(4.3, rel=1e-12)  # P0_HeR, Sec. 8.2.2
     q = flow_distribution(fres)
     m, th = q["model"], q["thesis"]
     assert m["Q_DV"] + m["Q_LPV"] == pytest.approx(m["Q_IUV"], rel=2e-3)  # mass at the junction
-    assert m["Q_IUV"] == pytest.approx(fres.case.Q_UV_ml_min - fres.case.Q_HeL_ml_min, rel=2e-3)
-    assert th["Q_DV"] == pytest.approx(REFERENCE_CASE2["Qsplit_DV_IUV"] * th["Q_IUV"])
-    assert th["Q_DV"] + th["Q_LPV"] == pytest.approx(th["Q_IUV"])
+    assert m["Q_IUV"] == pytest.approx(205.2 - 108.5, rel=2e-3)  # Eq. 8.21: Q0 = 96.7 ml/min
+    assert m["Q_DV"] == pytest.approx(est["Q_DV_ml_min"], rel=0.02)
+    # the thesis bars: the case-2 split 0.56 of Q0 is Haugen's measured DV and LPV flows, within the
+    # split's rounding (0.005 x 96.7 = 0.48 ml/min)
+    assert th["Q_IUV"] == pytest.approx(96.7, rel=1e-12)
+    assert th["Q_DV"] == pytest.approx(54.2, abs=0.49) and th["Q_LPV"] == pytest.approx(42.5, abs=0.49)
+    assert (th["Q_UV"], th["Q_HeL"]) == pytest.approx((205.2, 108.5), rel=1e-12)
+    # the mean drop across the IVC end: Rc_IVC Q_DV (Table 8.3: 0.04 mmHg s/ml) plus Zc Q_DV, Zc = rho c / A
+    # of the outlet with the tube's Bramwell-Hill c (the estimate: 4.21 mmHg s/ml, 2.81 mmHg)
     drop = ivc_end_drop(fres)
-    assert drop["drop_mmHg"] == pytest.approx(drop["R2_part_mmHg"] + drop["series_impedance_part_mmHg"])
-    assert drop["R2_part_mmHg"] > 0 and drop["series_impedance_part_mmHg"] > 0
+    q_dv_ml_s = est["Q_DV_ml_min"] / 60.0
+    assert drop["R2_part_mmHg"] == pytest.approx(0.04 * q_dv_ml_s, rel=0.02)
+    assert drop["series_impedance_part_mmHg"] == pytest.approx(est["Zc_DVout_mmHg_s_ml"] * q_dv_ml_s, rel=0.02)
+    assert drop["drop_mmHg"] == pytest.approx(est["p_DVout_mmHg"] - est["p_IVC_mmHg"], rel=0.02)
 
 
 def test_report_html_is_self_contained_with_figures_and_table(written, fres):
@@ -267,7 +283,8 @@ def test_case6_report_compares_with_table_8_4_case_6(case6):
         cells = _table_cells(text, key)
         assert cells and any(c in (f"{value:.1f}", f"{value:.2f}", f"{value:.3f}") for c in cells), (key, cells)
     assert _table_cells(text, "Q_DV_over_Q_UV") is None  # Haugen's 0.26 belongs to case 2 only
-    assert flow_distribution(res)["thesis"]["Q_DV"] == pytest.approx(0.31 * res.case.Q0_ml_min)
+    # Table 8.4 row 6's split of Q0 (Eq. 8.21), by hand: 0.31 x 96.7 = 29.977 ml/min
+    assert flow_distribution(res)["thesis"]["Q_DV"] == pytest.approx(29.977, abs=1e-3)
 
 
 def test_run_case_reports_pass_and_cycle_not_a_fraction(case6):

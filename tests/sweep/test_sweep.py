@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.conftest import read_table
 from venosus.errors import InputError
 from venosus.fetal.case import FetalCase
 from venosus import sweep as sw
 from venosus.sweep import runner as sr
 
-SPEC_TABLE = Path(__file__).resolve().parents[3] / "shared/spec/tables/table_6_1_iuv_dv_parameters.csv"
 FAST = {"nodes_per_mm": 2.0, "tolerance_mmHg": 0.05}  # periodic after ~6 cycles, ~2 s a case
 
 
@@ -45,10 +45,8 @@ def mc(parameters=None, samples=8, seed=1, **extra):
 
 
 # -- Table 6.1 ---------------------------------------------------------------------------------------
-@pytest.mark.skipif(not SPEC_TABLE.exists(), reason="the spec table is not in this checkout")
 def test_embedded_table_6_1_equals_the_spec_table():
-    lines = [ln for ln in SPEC_TABLE.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    spec_rows = list(csv.DictReader(lines))
+    spec_rows = [r for r in read_table("table_6_1_iuv_dv_parameters.csv") if any(r.values())]
     ours = sw.table_6_1()
     assert len(ours) == len(spec_rows) == 12
     for a, b in zip(ours, spec_rows):

@@ -1,8 +1,8 @@
-"""Bifurcation CFD end to end (slow): summary.json has the Table 8.4 columns, flows balance."""
+"""Bifurcation CFD end to end (slow): summary.json has the Table 8.4 columns, flows balance, and the
+results meet independent estimates (the lumped circuit of the ends, Poiseuille in the IUV); the gaps
+to the thesis' CFD row of case 1 are strict xfails."""
 
-import csv
 import json
-import pathlib
 
 import pytest
 
@@ -12,28 +12,71 @@ from mpi4py import MPI  # noqa: E402
 pytest.importorskip("dolfinx")
 pytest.importorskip("gmsh")
 
+from tests.conftest import TABLES, read_table  # noqa: E402
+from tests.fetal.circuit_estimate import estimate  # noqa: E402
+from venosus.fetal.case import FetalCase  # noqa: E402
 from venosus.threed import cfd  # noqa: E402
 
-CSV = pathlib.Path(__file__).resolve().parents[3] / "shared/spec/tables/table_8_4_parametric_study.csv"
+CSV = TABLES / "table_8_4_parametric_study.csv"
+
+pytestmark = pytest.mark.slow
 
 
-@pytest.mark.slow
-def test_case1_grid1_one_cycle(tmp_path):
+@pytest.fixture(scope="module")
+def case1(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cfd-case1")
     cfg = cfd.CFDConfig(case=1, grid=1, cycles=1, t_ramp=0.2, fields_every=43)  # lagged-LU solver
-    res = cfd.run(MPI.COMM_WORLD, cfg, tmp_path, log=lambda m: None)
-    on_disk = json.loads((tmp_path / "summary.json").read_text())
+    return cfd.run(MPI.COMM_WORLD, cfg, out, log=lambda m: None), out
+
+
+def rigid_circuit(pa_mmHg):
+    """The lumped circuit (tests/fetal/circuit_estimate.py) with the 3D model's choices: the ends' tube
+    model without pre-stretch and with the outlet D/H = 18 (threed/ends.py), Poiseuille friction
+    (h = 0.5) in vessels of the Table 8.4 diameters."""
+    return estimate(FetalCase(PA_IVC_mmHg=pa_mmHg, h_DVin=0.5, h_LPV=0.5, h_IUV=0.5, dL_DV_mm=0.0,
+                              dL_LPV_mm=0.0, dL_IUV_mm=0.0, DH_DVin=18.0))
+
+
+def test_case1_grid1_one_cycle(case1):
+    res, out = case1
+    on_disk = json.loads((out / "summary.json").read_text())
     if CSV.exists():
-        header = next(csv.reader(l for l in CSV.open() if not l.startswith("#")))
+        header = list(read_table(CSV.name)[0])
         assert set(header) <= set(on_disk)
     assert on_disk["model"] == "CFD" and on_disk["DPI_DVin"] is None
-    # the UV compartment delivers Q0 = 96.7 ml/min on average; what enters leaves
+    # the UV compartment delivers Q0 = 96.7 ml/min on average (Eq. 8.21); one cycle after a 0.2 s ramp
+    # the UV compliance (0.3 ml/mmHg, time constant ~0.5 s with the network) has not settled: 5 %
     assert res["extra"]["Q_IUV_ml_min"] == pytest.approx(96.7, rel=0.05)
     assert abs(res["extra"]["mass_balance_rel"]) < 1e-3
-    assert 0.2 < res["Qsplit_DV_IUV"] < 0.9
-    assert 0.3 < res["h_DVin"] <= 1.0 and 0.3 < res["h_IUV"] < 0.8
+    # the split against the lumped circuit of the same ends with Poiseuille friction (0.474 for case 1):
+    # the 3D DV loses more than Poiseuille in a tube of D_DVin (its calibrated isthmus is narrower,
+    # 1.45 mm, and the inflow develops), so the split lies below the estimate; not below 85 % of it,
+    # which would take DV losses of twice Poiseuille's (R_DV is 30 % of the DV path's resistance)
+    est = rigid_circuit(1.5)["Qsplit_DV_IUV"]
+    assert 0.85 * est < res["Qsplit_DV_IUV"] < 1.02 * est, (res["Qsplit_DV_IUV"], est)
+    # the IUV is a straight tube: Poiseuille, h = 0.5; Table 8.5's grid-1 error of h_IUV is 0.03
+    # (0.537 against 0.507 on grid 4)
+    assert res["h_IUV"] == pytest.approx(0.5, abs=0.03)
+    assert 0.5 - 0.03 < res["h_DVin"] <= 1.0  # at least parabolic at the isthmus, within that error
     assert res["PIV_DVin"] > 0
     # the calibrated isthmus gives the sample volume the mean diameter D_DVin, measured on the mesh
     assert res["isthmus_calibration"]["converged"] and res["D_isthmus_mm"] < 1.6
     assert res["extra"]["D_DVin_sections_mm"] == pytest.approx(1.6, rel=0.02)
     for name in ("velocity_profiles.png", "histories.png", "history.csv", "fields.xdmf"):
-        assert (tmp_path / name).exists(), name
+        assert (out / name).exists(), name
+
+
+#: Thesis Table 8.4, case 1 (CFD); tolerance: Table 8.5's grid-1 error of h_DVin (0.743 against 0.688 on
+#: grid 4: 0.055) and, for the split, the largest difference between the thesis' two 3D models (0.06)
+THESIS_CFD_TOLERANCE = {"h_DVin": 0.055, "Qsplit_DV_IUV": 0.06}
+CFD_GAPS = {"h_DVin": "h_DVin 0.53 vs 0.70 +/- 0.055 (grid 1; 0.52 on grid 2): the isthmus jet is "
+                      "nearly parabolic in our geometry (benchmarks/results/cfd/tables.md)",
+            "Qsplit_DV_IUV": "split 0.44 vs 0.54 +/- 0.06 (grid 1 and 2): the series impedance rho c/A of "
+                             "the lumped ends sets it, as in 1D (docs/fetal.md); issue 11"}
+
+
+@pytest.mark.parametrize("key", [pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=CFD_GAPS[k]))
+                                 for k in THESIS_CFD_TOLERANCE])
+def test_case1_grid1_against_the_thesis_cfd_row(case1, key):
+    row = next(r for r in read_table(CSV.name) if r["case"] == "1" and r["model"] == "CFD")
+    assert case1[0][key] == pytest.approx(float(row[key]), abs=THESIS_CFD_TOLERANCE[key])

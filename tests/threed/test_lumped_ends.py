@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from tests.fetal.circuit_estimate import bramwell_hill
 from venosus import lumped
 from venosus.lumped import presets
 from venosus.lumped import forcing
@@ -60,8 +61,16 @@ def test_bifurcation_ends_presets_impedance_and_ramp():
     # Zc = rho c(P) / A with the Table 8.2 tube model: positive and stiffening with pressure
     z = e["DV"].zc
     assert 0 < z(1 * MMHG, areas["DV"]) < z(6 * MMHG, areas["DV"])
-    c = z.wave_speed(4 * MMHG)
-    assert 0.5 < c < 10.0
+    # c(P) against Bramwell-Hill by hand: sqrt(A / (rho dA/dp)), dA/dp by central differences of the
+    # inflated Table 8.2 DV tube (c1 374.4 Pa, k1 1128.9 Pa, k2 6.2; D/H = 18 of the outlet, Sec. 8.2.2,
+    # lambda_z = 1). 4 mmHg is a node of the 0.25 mmHg table: agreement to the O(dp^2) of the difference.
+    for p_mmHg in (1.0, 4.0, 8.0):
+        c_bh = bramwell_hill(374.4, 1128.9, 6.2, 9.0, 1.0, p_mmHg * MMHG, 1060.0)
+        assert z.wave_speed(p_mmHg * MMHG) == pytest.approx(c_bh, rel=1e-4), p_mmHg
+        assert z(p_mmHg * MMHG, areas["DV"]) == pytest.approx(1060.0 * c_bh / areas["DV"], rel=1e-4)
+    # and between nodes the linear interpolation of a smooth c(P): second-order small (4.125 mmHg)
+    c_mid = bramwell_hill(374.4, 1128.9, 6.2, 9.0, 1.0, 4.125 * MMHG, 1060.0)
+    assert z.wave_speed(4.125 * MMHG) == pytest.approx(c_mid, rel=2e-3)
     # forcing: Q0 and the IVC pulsation after the ramp (Eq. 8.22, PA = 1.5 mmHg)
     assert e["IUV"].forcing(1.0) == pytest.approx(96.7 * ML_PER_MIN)
     ts = 0.2 + np.linspace(0, 0.43, 400, endpoint=False)

@@ -24,8 +24,10 @@ def test_compliance_is_dA_dp():
     pa = pressure_area(m, g, 1.0, p)
     h = 1e-3
     A = lambda q: np.pi * inflate(m, g, 1.0, q).ri ** 2
-    assert np.allclose(pa.C, (A(p + h) - A(p - h)) / (2 * h), rtol=1e-6)
-    assert np.allclose(pa.c, np.sqrt(pa.A / (1060.0 * pa.C)))
+    C_fd = (A(p + h) - A(p - h)) / (2 * h)
+    assert np.allclose(pa.C, C_fd, rtol=1e-6)
+    # Bramwell-Hill (Eq. 7.2) from the finite-difference compliance and area, not the code's own C
+    assert np.allclose(pa.c, np.sqrt(A(p) / (1060.0 * C_fd)), rtol=1e-6)
 
 
 def test_wave_speed_rises_with_pressure_table_7_1_mean(table71):

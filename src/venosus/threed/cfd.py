@@ -136,7 +136,7 @@ def _setup(comm, cfg: CFDConfig) -> _Model:
     ns = NavierStokes(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
                       no_tangential=("IUV",))
     faces = geom.faces()
-    radii = {k: faces[k][2] * _MM for k in FACES}
+    radii = {k: faces[k][2] * _MM for k in FACES}  # faces: name -> (centre, normal, radius)
     ecfg = ends_mod.EndsConfig(PA_IVC_mmHg=case_inputs(cfg.case)["PA_IVC_mmHg"], t_ramp=cfg.t_ramp,
                                wave_speed_m_s=cfg.wave_speed_m_s, rho=params.rho, ivc_waveform=cfg.ivc_waveform,
                                A_wave_extra_mmHg=cfg.A_wave_extra_mmHg)

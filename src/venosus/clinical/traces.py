@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from venosus.errors import InputError
+from venosus.io.text import read_text
 from venosus.io.schema import suggest
 
 MIN_SAMPLES = 4
@@ -46,12 +47,7 @@ def read_trace(path, value_column: str, scale: float, unit: str, *, positive: bo
     """Read a two-column CSV ``t_s,<value_column>``; values are multiplied by ``scale`` into SI."""
     path = Path(path)
     src = str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise InputError(f"{src}: file not found (expected a CSV with columns t_s,{value_column})") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{src}: cannot read ({exc})") from None
+    text = read_text(path, f"trace (a CSV with columns t_s,{value_column})")
     expected = ["t_s", value_column]
     header, rows = None, []
     for lineno, fields in _records(text):

@@ -40,7 +40,7 @@ from venosus.fetal.case import FetalCase
 from venosus.fetal.tube_laws import P_TABLE_MAX, cord_geometry, cord_material, reference_area, tube_law
 from venosus.fetal.vessels import DV_SEGMENTS, SAMPLE_VOLUME, VesselSpec, vessel_specs
 from venosus.lumped import UVCompartment, Windkessel3
-from venosus.units import CP, ML_PER_MIN, ML_PER_MMHG, MMHG, MMHG_S_PER_ML
+from venosus.units import CP, ML_PER_MIN, ML_PER_MMHG, MM, MMHG, MMHG_S_PER_ML
 from venosus.oned import boundaries as bc
 from venosus.oned.network import Blood, End, Network, Probe, SolverOptions, Vessel
 from venosus.oned.signals import Constant, PeriodicTable
@@ -49,7 +49,6 @@ __all__ = ["CFL", "CORD_NODES_PER_MM", "DV_SEGMENTS", "MIN_NODES", "P_TABLE_MAX"
            "build_network", "cord_geometry", "cord_material", "first_estimate", "profile_exponent",
            "reference_area", "tube_law", "vessel_specs"]
 
-_MM_PER_M = 1e3  #: mm per m (venosus.units has no length factor)
 
 #: the blood's default profile, Poiseuille (gamma = 2 in Eq. 9.4); unused, every vessel sets its own
 POISEUILLE_GAMMA = 2.0
@@ -92,7 +91,7 @@ def build_network(case: FetalCase, p_mean: dict[str, float]) -> tuple[Network, S
 
 def _nodes(case: FetalCase, spec: VesselSpec) -> int:
     per_mm = case.nodes_per_mm if spec.name != "cord" else CORD_NODES_PER_MM
-    return max(MIN_NODES, int(round(spec.length * _MM_PER_M * per_mm)) + 1)
+    return max(MIN_NODES, int(round(spec.length / MM * per_mm)) + 1)
 
 
 def _vessel(case: FetalCase, spec: VesselSpec, p_mean: dict[str, float]) -> Vessel:

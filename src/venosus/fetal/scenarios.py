@@ -30,33 +30,19 @@ def builtin_names() -> list[str]:
     return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".yaml"))
 
 
-def _text(ref: str) -> tuple[str, str, Path | None]:
-    path = Path(ref)
-    if path.suffix in (".yaml", ".yml") or path.exists():
-        try:
-            return path.read_text(), str(path), path.parent
-        except OSError as exc:
-            raise InputError(f"{path}: cannot read the scenario file: {exc.strerror}") from None
-    names = builtin_names()
-    if ref not in names:
-        raise InputError(f"scenario '{ref}': no such file or built-in scenario{suggest(ref, names)} "
-                         f"(built-in: {', '.join(names)})")
-    text = resources.files("venosus").joinpath(f"data/scenarios/{ref}.yaml").read_text()
-    return text, f"built-in scenario '{ref}'", None
-
-
 def load_scenario(ref: str) -> FetalCase:
     """A case from a scenario file path or a built-in scenario name."""
     from venosus.io.yaml_file import load_yaml
 
-    text, source, base_dir = _text(ref)
-    if base_dir is not None:
-        data = load_yaml(Path(ref), "scenario file")
-    else:
-        import yaml
-
-        data = yaml.safe_load(text)
-    return scenario_case(data, source, base_dir)
+    path = Path(ref)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return scenario_case(load_yaml(path, "scenario file"), str(path), path.parent)
+    names = builtin_names()
+    if ref not in names:
+        raise InputError(f"scenario '{ref}': no such file or built-in scenario{suggest(ref, names)} "
+                         f"(built-in: {', '.join(names)})")
+    builtin = Path(str(resources.files("venosus").joinpath(f"data/scenarios/{ref}.yaml")))
+    return scenario_case(load_yaml(builtin, "scenario file"), f"built-in scenario '{ref}'", None)
 
 
 def scenario_case(data, source: str, base_dir: Path | None = None) -> FetalCase:

@@ -17,9 +17,8 @@ from functools import lru_cache
 import numpy as np
 
 from venosus.oned.wall_laws import Tabulated
-from venosus.units import MMHG
+from venosus.units import MM, MMHG
 
-_MM = 1e-3  #: m per mm (venosus.units has no length factor)
 
 #: tabulated wall laws cover 0..30 mmHg transmural (linear beyond); a choice, well above the model's
 #: mean pressures (P0_HeR 4.3 mmHg, P0_IVC 1.4 mmHg, Sec. 8.2.2) and their pulsation
@@ -28,7 +27,7 @@ P_TABLE_MAX = 30.0 * MMHG
 TABLE_POINTS = 81
 #: inner radius of the tube behind an "iso-exp" law; a choice without effect: a tube law in A/A0
 #: depends on D/H only, not on size
-LAW_INNER_RADIUS = 1.0 * _MM
+LAW_INNER_RADIUS = 1.0 * MM
 
 #: UV&WJ fiber-dispersion wall of the cord (SI units, angles in degrees). Labelled "Table 7.1 mean",
 #: but the table's mean row is c1 0.420 kPa, k1 2.435 kPa, k2 6.8, alpha 4.3 deg: these c1, k1, k2,

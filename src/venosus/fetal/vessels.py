@@ -17,11 +17,11 @@ from dataclasses import dataclass
 
 from venosus.fetal.case import FetalCase
 from venosus.thesis import INPUTS
+from venosus.units import MM
 
-_MM = 1e-3  #: m per mm (venosus.units has no length factor)
 
 #: DV-inlet sample volume, three sections over 2 mm (Sec. 8.2.2), m
-SAMPLE_VOLUME = INPUTS.sample_volume_mm * _MM
+SAMPLE_VOLUME = INPUTS.sample_volume_mm * MM
 #: DV segments: the isthmus and a cone of five; a choice
 DV_SEGMENTS = 6
 #: the isthmus is at most this fraction of the DV length (so the cone keeps a length); a choice
@@ -72,7 +72,7 @@ def _dv_law(case: FetalCase) -> tuple:
 
 
 def _liver_veins(case: FetalCase) -> list[VesselSpec]:
-    mm = _MM
+    mm = MM
     lam_iuv = _stretch(case.dL_IUV_mm, case.L_IUV_mm)
     lam_lpv = _stretch(case.dL_LPV_mm, case.L_LPV_mm)
     return [VesselSpec("IUV", case.L_IUV_mm * mm, case.D_IUV_mm * mm, case.D_IUV_mm * mm,
@@ -83,7 +83,7 @@ def _liver_veins(case: FetalCase) -> list[VesselSpec]:
 
 def _dv_segments(case: FetalCase) -> list[VesselSpec]:
     """The isthmus cylinder over the sample volume, then the cone from D_DVin to D_DVout."""
-    mm = _MM
+    mm = MM
     lam_dv = round(_stretch(case.dL_DV_mm, case.L_DV_mm), LAW_KEY_DIGITS)
     L_dv = case.L_DV_mm * mm
     L_isth = min(SAMPLE_VOLUME, ISTHMUS_MAX_FRACTION * L_dv)
@@ -102,7 +102,7 @@ def _dv_segments(case: FetalCase) -> list[VesselSpec]:
 
 def _cord_veins(case: FetalCase) -> list[VesselSpec]:
     """The umbilical-cord vein (fed with Q_UV) and the HeL sink branch, both as wide as the IUV."""
-    mm = _MM
+    mm = MM
     return [VesselSpec("cord", case.cord_length_mm * mm, case.D_IUV_mm * mm, case.D_IUV_mm * mm,
                        CORD_LAW_KEY, POISEUILLE_H),
             VesselSpec("HeL", HEL_LENGTH_MM * mm, case.D_IUV_mm * mm, case.D_IUV_mm * mm,

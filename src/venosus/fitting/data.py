@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from venosus.errors import InputError
+from venosus.io.text import read_text
 from venosus.io.schema import suggest
 
 from venosus.units import MMHG
@@ -181,10 +182,7 @@ def read_inflation_csv(path: str | Path, radius_noise: float = 0.01) -> Inflatio
     """Read an inflation(-extension) CSV file (see the module docstring) into SI arrays."""
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig").splitlines()
-    except OSError as exc:
-        raise InputError(f"{source}: cannot read the data file ({exc.strerror})") from None
+    text = read_text(path, "data file").splitlines()
     meta: dict = {}
     body: list[tuple[int, str]] = []
     for k, line in enumerate(text, start=1):

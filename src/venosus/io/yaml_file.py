@@ -12,6 +12,7 @@ from pathlib import Path
 import yaml
 
 from venosus.errors import InputError
+from venosus.io.text import read_text
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -38,14 +39,7 @@ class _StrictLoader(yaml.SafeLoader):
 
 def load_yaml(path: str | Path, kind: str) -> object:
     """The YAML document of ``path``; ``kind`` names the file in messages ("network file", "scenario file")."""
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the {kind}: {exc.strerror}") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{path}: the {kind} is not a text file (byte {exc.start} is not UTF-8)") from None
-    except ValueError as exc:  # e.g. an embedded NUL in the path
-        raise InputError(f"{path!r}: cannot read the {kind}: {exc}") from None
+    text = read_text(path, kind, encoding="utf-8")
     try:
         return yaml.load(text, Loader=_StrictLoader)
     except yaml.reader.ReaderError as exc:  # a character YAML does not allow (e.g. NUL)

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from venosus.errors import InputError
+from venosus.io.text import read_text
 
 #: (name, phase s = t/T, height, width as a fraction of T) of each feature
 FEATURES = (
@@ -70,7 +71,7 @@ def a_wave(s):
 def load(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(t_over_T, PW) from a CSV table (default: the built-in one)."""
     if path:
-        text = _read(Path(path))
+        text = read_text(path, "IVC waveform table")
         src = str(path)
     else:
         src = "venosus/data/ivc_waveform.csv"
@@ -100,13 +101,6 @@ def load(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray]:
     s.setflags(write=False)  # cached: shared by every caller
     pw.setflags(write=False)
     return s, pw
-
-
-def _read(path: Path) -> str:
-    try:
-        return path.read_text()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the IVC waveform table: {exc.strerror}") from None
 
 
 @dataclass(frozen=True)

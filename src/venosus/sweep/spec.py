@@ -49,6 +49,9 @@ from venosus.sweep.wall_spread import WallSpread, parse_wall_spread
 from venosus.io.schema import Section, check_number, suggest
 
 #: the DV-inlet waveform features (``FetalResult.features``)
+#: the most samples one sweep holds (a bound on memory and on results.jsonl; a run of many samples
+#: is spread over calls with --limit)
+MAX_SAMPLES = 1_000_000
 FEATURE_NAMES = ("S_cm_s", "t_S_s", "D_cm_s", "t_D_s", "A_cm_s", "t_A_s")
 #: the summary's outputs when a sweep file names none
 DEFAULT_OUTPUTS = ("Qsplit_DV_IUV", "Q_DV_over_Q_UV", "Q_DVin_ml_min", "Vmax_DVin_cm_s", "PIV_DVin",
@@ -230,6 +233,10 @@ def _grid(data, source: str, base: FetalCase, fixed_names: set) -> tuple:
             checked.append(v)
         out.append((key, tuple(checked)))
     s.done()
+    size = int(np.prod([len(v) for _, v in out], dtype=float))
+    if size > MAX_SAMPLES:
+        raise InputError(f"{source}: grid: {' x '.join(str(len(v)) for _, v in out)} = {size:g} samples; at most "
+                         f"{MAX_SAMPLES} (fewer values per parameter)")
     return tuple(out)
 
 
@@ -245,7 +252,7 @@ def _grid_range(s: Section, base_value, key: str) -> list:
         return [float(f"{v:.12g}") for v in vals]
     s.only("from", "to", "steps", "spacing")
     a, b = s.number("from"), s.number("to")
-    n = s.integer("steps", lo=2)
+    n = s.integer("steps", lo=2, hi=MAX_SAMPLES)
     spacing = s.string("spacing", "linear", choices=("linear", "log"))
     s.done()
     if a == b:
@@ -267,7 +274,7 @@ def _grid_range(s: Section, base_value, key: str) -> list:
 def _monte_carlo(data, source: str, base: FetalCase, fixed_names: set) -> dict:
     s = Section(data, source, "monte_carlo")
     s.only("samples", "seed", "parameters", "wall_spread")
-    samples = s.integer("samples", lo=1)
+    samples = s.integer("samples", lo=1, hi=MAX_SAMPLES)
     seed = s.integer("seed", lo=0)
     dists = []
     if s.has("parameters"):

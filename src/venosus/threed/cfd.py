@@ -33,6 +33,7 @@ from venosus.thesis import INPUTS
 
 from venosus.threed.history import History
 from venosus.threed.mesh import TAGS
+from venosus.units import MM, MS
 
 #: the three lumped-end faces and the wall of the fluid mesh, by their facet tags
 FACES = {k: TAGS[k] for k in ("IUV", "DV", "LPV")}
@@ -40,8 +41,6 @@ WALL = TAGS["wall"]
 #: the sections whose velocity profiles are kept over the last cycle (figure of Fig. 8.8)
 DV_SECTIONS = ("DVin_0", "DVin_1", "DVin_2", "DVout")
 
-_MM = 1e-3  #: m per mm: the geometry (:mod:`venosus.threed.geometry`) is in mm
-_MS = 1e-3  #: s per ms (venosus.units has no time factor)
 #: a cycle must be a whole number of steps to this relative tolerance; a choice
 PERIOD_TOLERANCE = 1e-6
 #: progress: a line every LOG_EVERY steps and for the last LOG_LAST steps; choices
@@ -58,7 +57,7 @@ class CFDConfig:
     grid: int = 1
     cycles: int = 3
     t_ramp: float = 0.2          # s, initialisation phase (a choice; the thesis gives no length)
-    dt: float = INPUTS.time_step_ms * _MS  # s (Sec. 8.2.2)
+    dt: float = INPUTS.time_step_ms * MS  # s (Sec. 8.2.2)
     ivc_waveform: str = ""       # CSV t_over_T,PW replacing the built-in IVC waveform (Eq. 8.22)
     A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
     solver: str = "lagged"       # GMRES + lagged MUMPS LU; "direct" or "krylov" (docs/threed.md)
@@ -136,12 +135,12 @@ def _setup(comm, cfg: CFDConfig) -> _Model:
     ns = NavierStokes(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
                       no_tangential=("IUV",))
     faces = geom.faces()
-    radii = {k: faces[k][2] * _MM for k in FACES}  # faces: name -> (centre, normal, radius)
+    radii = {k: faces[k][2] * MM for k in FACES}  # faces: name -> (centre, normal, radius)
     ecfg = ends_mod.EndsConfig(PA_IVC_mmHg=case_inputs(cfg.case)["PA_IVC_mmHg"], t_ramp=cfg.t_ramp,
                                wave_speed_m_s=cfg.wave_speed_m_s, rho=params.rho, ivc_waveform=cfg.ivc_waveform,
                                A_wave_extra_mmHg=cfg.A_wave_extra_mmHg)
     ends = ends_mod.bifurcation_ends(ecfg, radii, {k: ns.area(k) for k in FACES})
-    samplers = {name: SectionSampler(data.mesh, Section(c * _MM, nrm, r * _MM), n=cfg.section_points)
+    samplers = {name: SectionSampler(data.mesh, Section(c * MM, nrm, r * MM), n=cfg.section_points)
                 for name, (c, nrm, r) in geom.sections().items()}
     return _Model(geom, calibration, data.mesh, facts, ns, ecfg, ends, samplers)
 

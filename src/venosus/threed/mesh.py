@@ -21,11 +21,11 @@ import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed.geometry import Bifurcation
+from venosus.units import MM  # gmsh models are in mm, DOLFINx meshes in m
 
 TAGS = {"IUV": 1, "DV": 2, "LPV": 3, "wall": 4}
 SOLID_TAGS = {"IUV": 11, "DV": 12, "LPV": 13, "interface": 14, "outer": 15}
 FLUID, SOLID = 1, 2
-MM = 1e-3  # gmsh models are in mm, DOLFINx meshes in m
 
 
 @dataclass(frozen=True)

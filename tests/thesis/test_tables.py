@@ -84,3 +84,22 @@ def test_records_are_frozen():
         thesis.INPUTS.Q0_ml_min = 1.0  # type: ignore[misc]
     with pytest.raises(TypeError):
         thesis.table_8_4_row(2).outputs["h_DVin"] = 0.5  # type: ignore[index]
+
+
+def test_table_7_1_rows_are_the_spec_rows():
+    spec = read_table("table_7_1_uvwj_parameters.csv")
+    rows = thesis.table_7_1()
+    assert [r.specimen for r in rows] == [r["specimen"] for r in spec]
+    mean = [r for r in spec if r["specimen"] == "mean"][0]
+    got = thesis.table_7_1_row("mean")
+    assert (got.c1_kPa, got.k1_kPa, got.k2, got.alpha_deg, got.Ri_mm, got.A0_mm2) == tuple(
+        float(mean[k]) for k in ("c1_kPa", "k1_kPa", "k2", "alpha_deg", "Ri_mm", "A0_mm2"))
+
+
+def test_the_cord_wall_is_the_table_7_1_mean():
+    from venosus.fetal.tube_laws import CORD_A0, CORD_RI, CORD_WALL
+
+    # by hand from the printed mean row: 0.420 kPa, 2.435 kPa, 6.8, 4.3 deg, Ri 1.48 mm, A0 37.0 mm^2
+    assert CORD_WALL["c1"] == pytest.approx(420.0) and CORD_WALL["k1"] == pytest.approx(2435.0)
+    assert (CORD_WALL["k2"], CORD_WALL["alpha_deg"], CORD_WALL["beta_deg"]) == (6.8, 4.3, 10.0)
+    assert CORD_RI == pytest.approx(1.48e-3) and CORD_A0 == pytest.approx(37.0e-6)

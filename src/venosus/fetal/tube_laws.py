@@ -17,6 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 from venosus.oned.wall_laws import Tabulated
+from venosus.thesis.chapter7 import BETA_DEG, FIBER_FAMILIES, table_7_1_row
 from venosus.units import MM, MMHG
 
 
@@ -29,16 +30,13 @@ TABLE_POINTS = 81
 #: depends on D/H only, not on size
 LAW_INNER_RADIUS = 1.0 * MM
 
-#: UV&WJ fiber-dispersion wall of the cord (SI units, angles in degrees). Labelled "Table 7.1 mean",
-#: but the table's mean row is c1 0.420 kPa, k1 2.435 kPa, k2 6.8, alpha 4.3 deg: these c1, k1, k2,
-#: alpha are the (rounded) means of specimens 1-8 (9 left out). beta = 10 deg and N = 180 (the
-#: make_material default) are the Table 7.1 caption's fixed values.
-CORD_WALL = {"c1": 0.4614e3, "k1": 2.715e3, "k2": 6.93, "alpha_deg": 4.79, "beta_deg": 10.0}
-#: cord inner radius (m) and unloaded wall area (m^2), labelled "Table 7.1 means of Ri and A0"; the
-#: table's means are 1.48 mm and 37.0 mm^2 (and those of specimens 1-8 1.46 mm, 38.1 mm^2): the origin
-#: of these values is not recorded
-CORD_RI = 1.41e-3
-CORD_A0 = 38.2e-6
+#: the UV&WJ wall of the cord: the mean row of Table 7.1 (beta and N from its caption)
+_T71 = table_7_1_row("mean")
+CORD_WALL = {"c1": _T71.c1_kPa * 1e3, "k1": _T71.k1_kPa * 1e3, "k2": _T71.k2, "alpha_deg": _T71.alpha_deg,
+             "beta_deg": BETA_DEG, "N": FIBER_FAMILIES}
+#: cord inner radius (m) and unloaded wall area (m^2): the Table 7.1 means
+CORD_RI = _T71.Ri_mm * MM
+CORD_A0 = _T71.A0_mm2 * MM**2
 
 #: A/A0 range and points of the table inverted by :func:`reference_area`; a choice (wide enough for
 #: every vessel's mean transmural pressure; an error names the range otherwise)

@@ -97,7 +97,7 @@ def test_the_1d_outputs_and_the_3d_summary_reduce_one_trace_alike():
     for k in ("IUV", "DV", "LPV"):
         hist[f"P_{k}_mmHg"] = np.full_like(t, 4.0)
     geom = SimpleNamespace(D_LPV=3.5, D_DVin=1.6, D_DVout=2.6, D_IUV=6.1)
-    last_start = N_CYCLE + 1  # hist[last_start:] is t in (T, 2T], the 1D model's last cycle
+    last_start = N_CYCLE + 1  # the 3D run's last cycle starts after sample N_CYCLE: [T, 2T], as the 1D one
     o3 = report.summary(2, geom, hist, last_start, T)
 
     for key in ("h_DVin", "PIV_DVin", "Vmax_DVin_cm_s", "Vmean_DVin_cm_s", "h_DVout", "PIV_DVout",
@@ -107,5 +107,6 @@ def test_the_1d_outputs_and_the_3d_summary_reduce_one_trace_alike():
     # is 0.6, h_bar = h
     assert o1["PIV_DVin"] == pytest.approx(0.6, rel=2e-3)
     assert o1["h_DVin"] == pytest.approx(0.68, rel=2e-4)
-    # the 3D split is the face flows' ratio; with these traces it is Q_DVout / Q_IUV
-    assert o3["Qsplit_DV_IUV"] == pytest.approx(40 / 96.7, rel=1e-9)
+    # the 3D split is the face flows' ratio; with these traces it is Q_DVout / Q_IUV (the cosines average
+    # out exactly; the not-a-knot spline of 86 samples per cycle integrates them to ~1e-8)
+    assert o3["Qsplit_DV_IUV"] == pytest.approx(40 / 96.7, rel=1e-7)

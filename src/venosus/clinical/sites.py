@@ -10,10 +10,14 @@ Per site, from ``t``, the flow ``Q(t)``, the area ``A(t)`` and the maximum veloc
 * ``h = Q_bar / (Vmax_bar A_bar)`` (Eq. 8.5);
 * Vmax peak and nadir by spline interpolation (Sec. 8.3.4), ``PIV`` (Eq. 8.8), ``DPI`` (Eq. 8.9).
 
-``period=T``: the samples are one cycle of a periodic signal (periodic spline; give the samples of
-``[t0, t0 + T)`` or ``(t0, t0 + T]``), as a model's last cycle is; ``period=None``: one record.
-A sample volume (the DV inlet: three sections over 2 mm, Table 8.4 note) is the mean of its
-sections' indices, :func:`sample_volume`, as the thesis reports it.
+``period=None`` (what the models use): the samples are one record, the closed last cycle
+``[t_end - T, t_end]`` of a run (:func:`last_cycle`), through a not-a-knot spline: time means are its
+integral over exactly one period, extrema those of the record. For a periodic signal this equals the
+periodic spline to spline accuracy; for a nearly periodic one (a 3D run after three cycles) it has no
+seam where the end of the cycle is forced onto its start. ``period=T`` treats the samples as one
+cycle of a periodic signal (periodic spline), e.g. a measured trace. A sample volume (the DV inlet:
+three sections over 2 mm, Table 8.4 note) is the mean of its sections' indices,
+:func:`sample_volume`, as the thesis reports it.
 """
 
 from __future__ import annotations
@@ -23,6 +27,13 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from venosus.clinical import indices
+
+
+def last_cycle(t, period: float) -> np.ndarray:
+    """Mask of the closed last cycle ``[t_end - T, t_end]`` of sampled times ``t`` (both ends included;
+    the start must be a sample, as it is when the output interval divides the period)."""
+    t = np.asarray(t, float)
+    return t >= t[-1] - period * (1 + 1e-9)
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ import numpy as np
 
 from venosus.clinical.features import waveform_features
 from venosus.clinical.indices import time_average
+from venosus.clinical.sites import last_cycle as closed_last_cycle
 from venosus.clinical.sites import sample_volume, site_indices
 from venosus.errors import InputError
 from venosus.fetal.case import FetalCase
@@ -98,13 +99,14 @@ def site_history(result, case: FetalCase, site: str):
 
 def _site(result, case: FetalCase, site: str):
     """The :class:`~venosus.clinical.sites.SiteIndices` of a site over the last cycle, and its mean p."""
-    T, h = case.period_s, site_h(case, site)
+    h = site_h(case, site)
+    m = closed_last_cycle(result.t, case.period_s)
+    t = np.asarray(result.t)[m]
     per_probe, p_mean = [], []
     for name in SITE_PROBES[site]:
-        pr = result.probes[name]
-        t, c = last_cycle(result.t, {"q": pr["q"], "A": pr["A"], "p": pr["p"]}, T)
-        per_probe.append(site_indices(t, c["q"], c["A"], c["q"] / c["A"] / h, T))
-        p_mean.append(time_average(t, c["p"], T))
+        q, A, p = (np.asarray(result.probes[name][k])[m] for k in ("q", "A", "p"))
+        per_probe.append(site_indices(t, q, A, q / A / h))
+        p_mean.append(time_average(t, p))
     return sample_volume(per_probe), float(np.mean(p_mean))
 
 
@@ -134,9 +136,10 @@ def clinical_outputs(result, case: FetalCase) -> dict:
     out["Qsplit_DV_IUV"] = site_q["DVin"] / site_q["IUV"]
     out["Q_DV_over_Q_UV"] = site_q["DVin"] * ML_MIN / case.Q_UV_ml_min
     out["Q_UV_ml_min"] = case.Q_UV_ml_min
-    t, c = last_cycle(result.t, {"p_uv": result.probes["IUV_in"]["p"]}, T)
-    out["p_UV_mmHg"] = time_average(t, c["p_uv"], T) / MMHG
-    out["p_IVC_mmHg"] = float(np.mean(case.ivc_forcing()(t))) / MMHG  # the IVC pressure P0W(t), Eq. 8.22
+    m = closed_last_cycle(result.t, T)
+    t = np.asarray(result.t)[m]
+    out["p_UV_mmHg"] = time_average(t, np.asarray(result.probes["IUV_in"]["p"])[m]) / MMHG
+    out["p_IVC_mmHg"] = time_average(t, case.ivc_forcing()(t)) / MMHG  # the IVC pressure P0W(t), Eq. 8.22
     out["portocaval_gradient_mmHg"] = out["p_UV_mmHg"] - out["p_IVC_mmHg"]
     return out
 

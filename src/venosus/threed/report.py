@@ -1,6 +1,6 @@
 """Reduction of a bifurcation CFD run to the Table 8.4 columns, plus figures and history CSV.
 
-Over the last cardiac cycle (period T; its samples after its start, closed by periodic splines),
+Over the closed last cardiac cycle (period T, samples from its start to its end, one record),
 with the indices of :func:`venosus.clinical.sites.site_indices` (the 1D model's outputs use the same):
 
 * ``Qsplit_DV_IUV`` = mean Q through Gamma_DV / mean Q into Gamma_IUV (Eq. 8.6 means);
@@ -40,8 +40,10 @@ def thesis_cfd(case: int) -> dict | None:
 
 
 def _window(hist, last_start):
-    """The last cycle: samples ``(t0, t0 + T]`` (the periodic splines close it at its start)."""
-    return last_start, np.asarray(hist["t_s"][last_start:], float)
+    """The closed last cycle ``[t0, t0 + T]``: its start point (the sample before ``last_start``) and
+    its samples, reduced as one record (:mod:`venosus.clinical.sites`)."""
+    i0 = max(last_start - 1, 0)
+    return i0, np.asarray(hist["t_s"][i0:], float)
 
 
 def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict:
@@ -51,10 +53,10 @@ def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict
         return np.asarray(hist[key][i0:], float)
 
     def face_mean(key):
-        return time_average(t, arr(key), period)
+        return time_average(t, arr(key))
 
-    sec: dict[str, SiteIndices] = {name: site_indices(t, arr(f"{name}_Q"), arr(f"{name}_A"), arr(f"{name}_Vmax"),
-                                                      period) for name in SECTIONS}
+    sec: dict[str, SiteIndices] = {name: site_indices(t, arr(f"{name}_Q"), arr(f"{name}_A"), arr(f"{name}_Vmax"))
+                                   for name in SECTIONS}
     dvin = sample_volume([sec[s] for s in DVIN])
     q_dv = face_mean("Q_DV_ml_min")
     q_iuv = -face_mean("Q_IUV_ml_min")

@@ -119,7 +119,7 @@ def test_bad_header_and_values(tmp_path, capsys):
 def test_missing_file_and_bad_numbers(tmp_path, capsys):
     missing = tmp_path / "nope.csv"
     assert main(["doppler", "flow", "--vmax-trace", str(missing), "--diameter-mm", "1.6", "--h", "0.69"]) == 2
-    assert "file not found" in capsys.readouterr().err
+    assert "cannot read the trace" in (err := capsys.readouterr().err) and "No such file" in err
     for argv, needle in ((["--h", "0"], "--h"), (["--h", "0.69", "--h-sd", "-1"], "--h-sd"),
                          (["--h", "0.69", "--monte-carlo", "1"], "--monte-carlo")):
         assert main(["doppler", "flow", "--vmax-cm-s", "65", "--diameter-mm", "1.6", *argv]) == 2

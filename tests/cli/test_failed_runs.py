@@ -5,8 +5,10 @@ from __future__ import annotations
 import csv
 import json
 import re
+import time
 
 import numpy as np
+import pytest
 import yaml
 
 from venosus.cli import main
@@ -85,3 +87,54 @@ def test_unwritable_out_is_refused_before_computing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and "summary.json is a folder" in err
     assert not (tmp_path / "o" / "probes.csv").exists()  # nothing was computed
+
+
+def test_fetal_run_that_is_not_periodic_writes_its_last_cycles_and_exits_3(tmp_path, capsys):
+    scen = tmp_path / "short.yaml"
+    scen.write_text(yaml.safe_dump({"parameters": {"max_cycles": 2, "tolerance_mmHg": 1e-7}}))
+    out = tmp_path / "out"
+    rc = main(["fetal", "run", str(scen), "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 3 and err.count("\n") == 1
+    assert "no periodic state within 2 cycles" in err and "tolerance_mmHg = 1e-07" in err and str(out) in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["periodic"] is False and s["cycles"] == 2
+    assert (out / "report.html").stat().st_size > 0 and (out / "histories.csv").stat().st_size > 0
+
+
+@pytest.mark.parametrize("command", ["fetal run reference", "demo --scenario reference"])
+def test_fetal_and_demo_out_is_checked_before_the_run(tmp_path, capsys, command):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    (tmp_path / "o" / "report.html").mkdir(parents=True)
+    for bad, expected in ((blocker, "is not a folder"), (tmp_path / "o", "report.html is a folder")):
+        t0 = time.perf_counter()
+        rc = main([*command.split(), "--out", str(bad), "--no-progress"])
+        err = capsys.readouterr().err
+        assert rc == 2 and expected in err and err.count("\n") == 1
+        assert time.perf_counter() - t0 < 5.0  # refused before the 10-s run
+    assert not (tmp_path / "o" / "summary.json").exists()
+
+
+def test_a_failed_write_at_the_end_keeps_the_data_files(tmp_path, capsys, monkeypatch):
+    from venosus.report import plots, write
+
+    def broken(fres, path):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setitem(write.FIGURES, "dv_velocity.png", broken)
+    monkeypatch.setitem(plots.FIGURES, "dv_velocity.png", broken)
+    out = tmp_path / "out"
+    rc = main(["fetal", "run", "reference", "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 4 and err.count("\n") == 1 and "No space left on device" in err
+    assert "histories.csv" in err and "summary.json" in err  # named as written
+    assert json.loads((out / "summary.json").read_text())["periodic"] is True
+
+
+def test_binary_scenario_file_is_a_one_line_error(tmp_path, capsys):
+    scen = tmp_path / "s.yaml"
+    scen.write_bytes(b"\xff\xfe\x00\x01parameters")
+    rc = main(["fetal", "run", str(scen), "--out", str(tmp_path / "o"), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "scenario file is not a text file" in err

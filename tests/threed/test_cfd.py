@@ -51,7 +51,7 @@ def test_case1_grid1_one_cycle(case1):
     # the split against the lumped circuit of the same ends with Poiseuille friction (0.474 for case 1):
     # the 3D DV loses more than Poiseuille in a tube of D_DVin (its calibrated isthmus is narrower,
     # 1.45 mm, and the inflow develops), so the split lies below the estimate; not below 85 % of it,
-    # which would take DV losses of twice Poiseuille's (R_DV is 30 % of the DV path's resistance)
+    # which would take DV losses of 2.7 times Poiseuille's (twice Poiseuille's gives 91 % in the circuit)
     est = rigid_circuit(1.5)["Qsplit_DV_IUV"]
     assert 0.85 * est < res["Qsplit_DV_IUV"] < 1.02 * est, (res["Qsplit_DV_IUV"], est)
     # the IUV is a straight tube: Poiseuille, h = 0.5; Table 8.5's grid-1 error of h_IUV is 0.03

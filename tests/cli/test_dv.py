@@ -133,11 +133,11 @@ def test_cfd_out_that_is_a_file_exits_before_meshing(tmp_path, capsys, no_meshin
     assert str(f) in err and "not a folder" in err
 
 
-@pytest.mark.xfail(strict=True, reason="src: dv mesh/cfd check --grid only when meshing, after the isthmus "
-                                       "calibration (~10 s of gmsh); the other numbers are checked first")
-def test_cfd_unknown_grid_exits_2_before_meshing(tmp_path, capsys, no_meshing):
-    err = one_line_error(capsys, ["dv", "cfd", "--grid", "0", "--out", str(tmp_path / "o")])
-    assert "grid level 0" in err
+@pytest.mark.parametrize("command", ["cfd", "mesh"])
+def test_unknown_grid_exits_2_before_meshing(tmp_path, capsys, no_meshing, command):
+    err = one_line_error(capsys, ["dv", command, "--grid", "0", "--out", str(tmp_path / "o")])
+    assert "--grid 0" in err and "1-4" in err
+    assert not (tmp_path / "o").exists()  # a refused run leaves no folder behind
 
 
 def test_pipe_bad_numbers_and_no_subcommand(tmp_path, capsys):

@@ -14,6 +14,7 @@ import sys
 
 from venosus import __version__
 from venosus.errors import VenosusError
+from venosus.io.schema import printable
 
 #: (subcommand, module providing ``register``); a part whose module is absent is skipped.
 PARTS = (
@@ -59,8 +60,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except VenosusError as exc:
-        print(f"venosus {args.command}: error: {exc}", file=sys.stderr)
+    except VenosusError as exc:  # one line, whatever a quoted key or value holds (newlines, NUL)
+        print(f"venosus {args.command}: error: {printable(str(exc))}", file=sys.stderr)
         return exc.exit_status
     except KeyboardInterrupt:
         print(f"venosus {args.command}: interrupted; results written so far are kept", file=sys.stderr)

@@ -24,6 +24,14 @@ def _int_in(value: int, flag: str, lo: int, hi: int) -> int:
     return value
 
 
+def _grid(args) -> None:
+    """``--grid``: a level of Table 8.5 (1-4), checked before any meshing."""
+    from venosus.threed.mesh import LEVELS
+
+    if args.grid not in LEVELS:
+        raise InputError(f"--grid {args.grid}: expected a grid level {min(LEVELS)}-{max(LEVELS)} (Table 8.5)")
+
+
 def _geometry(args):
     from venosus.threed.geometry import Bifurcation
 
@@ -60,8 +68,10 @@ def _mesh(args) -> int:
 
     comm = MPI.COMM_WORLD
     name = "bifurcation_wall" if args.wall else "bifurcation"
+    geom = _geometry(args)
+    _grid(args)
     out = output_dir(args.out, files=("mesh.json", f"case{args.case}_grid{args.grid}_{name}.xdmf"))
-    geom, calibration = mesh.calibrated(comm, _geometry(args))
+    geom, calibration = mesh.calibrated(comm, geom)
     data, facts = mesh.bifurcation_mesh(comm, geom, args.grid, wall=args.wall)
     mesh.write_xdmf(out / f"case{args.case}_grid{args.grid}_{name}.xdmf", data)
     if comm.rank == 0:
@@ -109,16 +119,17 @@ def _cfd(args) -> int:
     from venosus.lumped.forcing import load
 
     _geometry(args)  # validates --case and --set before any meshing
+    _grid(args)
     _int_in(args.cycles, "--cycles", 1, MAX_CYCLES)
     check_number(args.ramp, "--ramp", lo=0.0, hi=2.0, unit="s")
     _int_in(args.fields_every, "--fields-every", 0, 10_000)
     if args.wave_speed is not None:
         check_number(args.wave_speed, "--wave-speed", lo=0.0, hi=100.0, lo_open=True, unit="m/s")
-    output_dir(args.out, files=("summary.json", "history.csv", "fields.xdmf", "velocity_profiles.png",
-                                "histories.png"))
     if args.ivc_waveform:
         load(args.ivc_waveform)  # a bad table is refused before any meshing
     check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0, hi=30.0, unit="mmHg")
+    output_dir(args.out, files=("summary.json", "history.csv", "fields.xdmf", "velocity_profiles.png",
+                                "histories.png"))  # last: a refused run leaves no folder behind
     cfg = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
                         solver=args.solver, wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
                         fields_every=args.fields_every, ivc_waveform=args.ivc_waveform or "",

@@ -88,30 +88,30 @@ GOOD_ROWS = "".join(f"{0.005 * i:.3f},{60 + i}\n" for i in range(10))
 
 def test_non_monotone_time(tmp_path, capsys):
     err = bad(tmp_path, capsys, "v.csv", "t_s,vmax_cm_s\n0.000,60\n0.005,61\n0.010,62\n0.008,63\n0.015,64\n")
-    assert "row 5" in err and "'t_s'" in err and "'0.008'" in err and "strictly increasing" in err
+    assert "line 5" in err and "'t_s'" in err and "'0.008'" in err and "strictly increasing" in err
 
 
 def test_gap_in_time(tmp_path, capsys):
     rows = "".join(f"{0.005 * i:.3f},60\n" for i in range(6)) + "".join(f"{0.1 + 0.005 * i:.3f},60\n" for i in range(6))
     err = bad(tmp_path, capsys, "v.csv", "t_s,vmax_cm_s\n" + rows)
-    assert "gap" in err and "rows 7-8" in err and "'t_s'" in err and "0.025" in err
+    assert "gap" in err and "lines 7-8" in err and "'t_s'" in err and "0.025" in err
 
 
 def test_negative_diameter(tmp_path, capsys):
     err = bad(tmp_path, capsys, "d.csv", "t_s,d_mm\n0.000,1.6\n0.005,1.61\n0.010,-0.3\n0.015,1.6\n0.020,1.6\n",
               kind="d")
-    assert "row 4" in err and "'d_mm'" in err and "'-0.3'" in err and "> 0" in err
+    assert "line 4" in err and "'d_mm'" in err and "'-0.3'" in err and "> 0" in err
 
 
 def test_bad_header_and_values(tmp_path, capsys):
     err = bad(tmp_path, capsys, "v.csv", "t,vmax_cm_s\n" + GOOD_ROWS)
-    assert "row 1" in err and "header" in err and "t_s,vmax_cm_s" in err
+    assert "line 1" in err and "header" in err and "t_s,vmax_cm_s" in err
     err = bad(tmp_path, capsys, "v.csv", "t_s,vmax_cm_s\n0.0,60\n0.005,6o\n" + GOOD_ROWS)
-    assert "row 3" in err and "'vmax_cm_s'" in err and "'6o'" in err and "not a number" in err
+    assert "line 3" in err and "'vmax_cm_s'" in err and "'6o'" in err and "not a number" in err
     err = bad(tmp_path, capsys, "v.csv", "t_s,vmax_cm_s\n0.0,60,1\n" + GOOD_ROWS)
-    assert "row 2" in err and "expected 2" in err
+    assert "line 2" in err and "expected 2" in err
     err = bad(tmp_path, capsys, "v.csv", "# exported\nt_s,vmax_cm_s\n0.0,60\n0.005,nan\n")
-    assert "row 4" in err and "not finite" in err
+    assert "line 4" in err and "not finite" in err
     err = bad(tmp_path, capsys, "v.csv", "t_s,vmax_cm_s\n0.0,60\n0.005,61\n")
     assert "2 samples" in err and "at least 4" in err
 

@@ -7,7 +7,7 @@ File format: a header row naming the columns with their units, then one sample p
     0.005,55.3               0.005,1.62
 
 Blank lines and lines starting with ``#`` are skipped. Values are converted to SI on reading. Every
-error names the file, the line ("row", counted from 1 including the header), the column, the value
+error names the file, the line of the file (counted from 1, the header included), the column, the value
 found and what was expected: a missing or misspelt header, a row with the wrong number of fields, a
 value that is not a finite number, time that does not strictly increase, a gap in the sampling (an
 interval more than ``gap_factor`` times the median interval), a non-positive diameter, or fewer than
@@ -55,19 +55,19 @@ def read_trace(path, value_column: str, scale: float, unit: str, *, positive: bo
             header = [f.strip() for f in fields]
             if header != expected:
                 hint = "".join(suggest(h, expected) for h in header if h not in expected)
-                raise InputError(f"{src}: row {lineno}: header {','.join(header)!r} does not match the "
+                raise InputError(f"{src}: line {lineno}: header {','.join(header)!r} does not match the "
                                  f"expected columns {','.join(expected)!r}{hint}")
             continue
         if len(fields) != 2:
-            raise InputError(f"{src}: row {lineno}: {len(fields)} fields {','.join(fields)!r}; "
+            raise InputError(f"{src}: line {lineno}: {len(fields)} fields {','.join(fields)!r}; "
                              f"expected 2 (t_s,{value_column})")
         t = _number(src, lineno, "t_s", fields[0], "a time in seconds")
         v = _number(src, lineno, value_column, fields[1], f"a {what} in {value_column.split('_', 1)[1]}")
         if positive and v <= 0.0:
-            raise InputError(f"{src}: row {lineno}, column '{value_column}': {fields[1].strip()!r} is not a "
+            raise InputError(f"{src}: line {lineno}, column '{value_column}': {fields[1].strip()!r} is not a "
                              f"valid {what} (expected > 0)")
         if rows and t <= rows[-1][1]:
-            raise InputError(f"{src}: row {lineno}, column 't_s': {fields[0].strip()!r} s is not after the "
+            raise InputError(f"{src}: line {lineno}, column 't_s': {fields[0].strip()!r} s is not after the "
                              f"previous time {rows[-1][1]!r} s at row {rows[-1][0]} (expected strictly "
                              f"increasing times)")
         rows.append((lineno, t, v))
@@ -83,7 +83,7 @@ def read_trace(path, value_column: str, scale: float, unit: str, *, positive: bo
     big = np.flatnonzero(dt > gap_factor * med)
     if big.size:
         i = int(big[0])
-        raise InputError(f"{src}: rows {lines[i]}-{lines[i + 1]}, column 't_s': gap of {dt[i]:.6g} s between "
+        raise InputError(f"{src}: lines {lines[i]}-{lines[i + 1]}, column 't_s': gap of {dt[i]:.6g} s between "
                          f"{t[i]!r} s and {t[i + 1]!r} s (expected samples without gaps: at most "
                          f"{gap_factor:g} x the median interval {med:.6g} s)")
     return Trace(t=t, y=y, unit=unit, source=src)
@@ -114,5 +114,5 @@ def _number(src: str, lineno: int, column: str, field: str, expected: str) -> fl
         v = None
     if v is None or not math.isfinite(v):
         what = "is not a number" if v is None else "is not finite"
-        raise InputError(f"{src}: row {lineno}, column '{column}': {field.strip()!r} {what} (expected {expected})")
+        raise InputError(f"{src}: line {lineno}, column '{column}': {field.strip()!r} {what} (expected {expected})")
     return v

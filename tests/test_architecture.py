@@ -13,7 +13,9 @@ from pathlib import Path
 
 import pytest
 
-SRC = Path(__file__).resolve().parents[1] / "src" / "venosus"
+from tests.conftest import REPO
+
+SRC = REPO / "src" / "venosus"
 
 BASE = {"errors", "units"}
 #: package -> the venosus packages it may import (besides itself)

@@ -21,10 +21,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from tests.conftest import REPO
 from venosus.cli import main
 
-ROOT = Path(__file__).resolve().parents[2]
-NETWORK = ROOT / "examples" / "oned" / "bifurcation.yaml"
+NETWORK = REPO / "examples" / "oned" / "bifurcation.yaml"
 LIMIT_S = 30.0  # "bounded time": every refusal comes before any computation
 SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

@@ -17,11 +17,12 @@ from tests.conftest import REPO
 
 SRC = REPO / "src" / "venosus"
 
-BASE = {"errors", "units"}
+BASE = {"errors", "units", "runtime"}
 #: package -> the venosus packages it may import (besides itself)
 ALLOWED = {
     "errors": set(),
     "units": set(),
+    "runtime": set(),
     "io": BASE,
     "thesis": BASE | {"io"},
     "lumped": BASE | {"io", "thesis"},

@@ -7,13 +7,18 @@ one-line message with the exit status of :mod:`venosus.errors`, never a tracebac
 
 from __future__ import annotations
 
-import argparse
+from venosus.runtime import default_to_one_thread
+
+default_to_one_thread()  # before numpy/scipy load (they read the thread count once)
+
+import argparse  # noqa: E402
 import importlib
 import os
 import sys
 
 from venosus import __version__
 from venosus.errors import VenosusError
+from venosus.runtime import one_blas_thread
 from venosus.io.schema import printable
 
 #: (subcommand, module providing ``register``); a part whose module is absent is skipped.
@@ -59,7 +64,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        with one_blas_thread():
+            return int(args.func(args) or 0)
     except VenosusError as exc:  # one line, whatever a quoted key or value holds (newlines, NUL)
         print(f"venosus {args.command}: error: {printable(str(exc))}", file=sys.stderr)
         return exc.exit_status

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from venosus.io.outputs import output_dir
+from venosus.runtime import one_blas_thread
 from venosus.errors import InputError, VenosusError
 from venosus.sweep.sampling import Sample, expand
 from venosus.sweep.results import (PLOT, RESULTS, SUMMARY_CSV, TABLE, append_record, read_results,
@@ -65,7 +66,8 @@ def run_sample(index: int, parameters: dict, case, key: str) -> dict:
            "features": {}, "error": None, "wall_time_s": None,
            "worker": f"{socket.gethostname()}:{os.getpid()}"}
     try:
-        res = run_case(case)
+        with one_blas_thread():  # a Dask worker process: the same thread rule as the CLI
+            res = run_case(case)
     except VenosusError as exc:
         rec["status"] = "failed"
         rec["error"] = f"{type(exc).__name__}: {exc}"

@@ -141,8 +141,8 @@ def test_unknown_grid_exits_2_before_meshing(tmp_path, capsys, no_meshing, comma
 
 
 def test_pipe_bad_numbers_and_no_subcommand(tmp_path, capsys):
-    err = one_line_error(capsys, ["dv", "pipe", "--womersley", "--h", "0", "--out", str(tmp_path / "o")])
-    assert "--h" in err and "0.05" in err
+    err = one_line_error(capsys, ["dv", "pipe", "--womersley", "--mesh-size-mm", "0", "--out", str(tmp_path / "o")])
+    assert "--mesh-size-mm" in err and "0.05" in err
     err = one_line_error(capsys, ["dv", "pipe", "--womersley", "--steps-per-period", "2", "--out", str(tmp_path)])
     assert "--steps-per-period 2" in err
     assert main(["dv"]) == 2  # no subcommand: the help, status 2

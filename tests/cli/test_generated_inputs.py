@@ -55,11 +55,11 @@ def test_oned_run(flag, value):
 
 
 @SETTINGS
-@given(flag=st.sampled_from(["--Ri", "--H", "--lambda-z", "--pressures", "--n-elements"]), value=BAD_NUMBERS)
+@given(flag=st.sampled_from(["--Ri", "--thickness", "--lambda-z", "--pressures", "--n-elements"]), value=BAD_NUMBERS)
 def test_wall_inflate(flag, value):
     if flag == "--pressures" and value == "-1":
         return  # -1 Pa is a valid (slightly negative) transmural pressure
-    argv = {"--Ri": "2e-3", "--H": "3e-4", "--lambda-z": "1.0", "--pressures": "0:1000:100"}
+    argv = {"--Ri": "2e-3", "--thickness": "3e-4", "--lambda-z": "1.0", "--pressures": "0:1000:100"}
     argv[flag] = value
     with tempfile.TemporaryDirectory() as tmp:
         refused(["wall", "inflate", "--model", "neo-hooke", "--param", "c1=1000",

@@ -30,14 +30,14 @@ def test_parse_pressures():
 
 def test_inflate_fit_inflate_round_trip(tmp_path):
     curve = tmp_path / "curve.csv"
-    assert main(["wall", "inflate", *ISO, "--Ri", "2.14e-3", "--H", "0.3057e-3", "--lambda-z", "1.0",
+    assert main(["wall", "inflate", *ISO, "--Ri", "2.14e-3", "--thickness", "0.3057e-3", "--lambda-z", "1.0",
                  "--pressures", "0:2000:100", "--out", str(curve)]) == 0
     head, data = _read(curve)
     assert head == ["p_Pa", "ri_m", "ro_m", "Fz_N"] and data.shape == (21, 4)
     assert data[0, 1] == pytest.approx(2.14e-3) and np.all(np.diff(data[:, 1]) > 0)
     params = tmp_path / "params.json"
     plot = tmp_path / "fit.png"
-    assert main(["wall", "fit", str(curve), "--model", "iso-exp", "--H", "0.3057e-3", "--out", str(params),
+    assert main(["wall", "fit", str(curve), "--model", "iso-exp", "--thickness", "0.3057e-3", "--out", str(params),
                  "--plot", str(plot), "--bootstrap", "20"]) == 0
     js = json.loads(params.read_text())
     assert js["model"] == "iso-exp" and js["converged"] is True
@@ -94,9 +94,9 @@ def test_pwv(tmp_path):
 
 @pytest.mark.parametrize("argv, match", [
     (["wall", "inflate", "--model", "iso-exp", "--param", "a1=1", "--param", "a2=1", "--param", "a4=1",
-      "--Ri", "1e-3", "--H", "1e-4", "--pressures", "0:10:5", "--out", "x.csv"], "unknown parameter 'a4'.*did you mean"),
+      "--Ri", "1e-3", "--thickness", "1e-4", "--pressures", "0:10:5", "--out", "x.csv"], "unknown parameter 'a4'.*did you mean"),
     (["wall", "inflate", *ISO, "--Ri", "1e-3", "--pressures", "0:10:5", "--out", "x.csv"], "wall thickness"),
-    (["wall", "inflate", "--model", "mooney", "--Ri", "1e-3", "--H", "1e-4", "--pressures", "0", "--out", "x.csv"],
+    (["wall", "inflate", "--model", "mooney", "--Ri", "1e-3", "--thickness", "1e-4", "--pressures", "0", "--out", "x.csv"],
      "unknown model"),
 ])
 def test_cli_errors_are_one_line_messages(tmp_path, capsys, monkeypatch, argv, match):
@@ -139,3 +139,13 @@ def test_fit_subtract_offset_and_noise_allowance(tmp_path, capsys):
     assert f"line {k + 1}, column 'ri'" in capsys.readouterr().err
     assert main(["wall", "fit", str(f), "--model", "iso-exp", "--ri-over-h", "7.0", "--subtract-p0",
                  "--radius-noise", "0.05", "--out", str(out)]) == 0
+
+
+def test_renamed_flag_keeps_its_old_spelling_for_one_release(tmp_path, capsys):
+    """--H (a thickness, easily confused with doppler's --h) is now --thickness; --H still works, with a warning."""
+    argv = ["wall", "inflate", "--model", "neo-hooke", "--param", "c1=1000", "--Ri", "2e-3", "--pressures", "0:100:50"]
+    assert main([*argv, "--thickness", "3e-4", "--out", str(tmp_path / "a.csv")]) == 0
+    assert main([*argv, "--H", "3e-4", "--out", str(tmp_path / "b.csv")]) == 0
+    err = capsys.readouterr().err
+    assert "--H is deprecated" in err and "use --thickness" in err
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()

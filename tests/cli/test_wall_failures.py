@@ -68,7 +68,7 @@ def test_nonsense_fit_flags_are_one_line_errors(tmp_path, capsys, flags, named):
 
 @pytest.mark.parametrize("pressures", ["", "0:1e15:1", "0:inf:1", "nan", "1,,x", "0:100"])
 def test_pressures_are_checked(tmp_path, capsys, pressures):
-    rc = main(["wall", "inflate", "--model", "neo-hooke", "--param", "c1=1000", "--Ri", "2e-3", "--H", "3e-4",
+    rc = main(["wall", "inflate", "--model", "neo-hooke", "--param", "c1=1000", "--Ri", "2e-3", "--thickness", "3e-4",
                "--pressures", pressures, "--out", str(tmp_path / "c.csv")])
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and "--pressures" in err

@@ -83,7 +83,13 @@ def cmd_demo(args) -> int:
     console = _console()
     show = not args.no_progress and sys.stderr.isatty()
     fres, paths = run_and_write(case, out, args.scenario, show, _console(stderr=True) if show else None)
+    from venosus.report.data import lead
+
     o = fres.outputs
+    what, why = lead(fres)
+    console.print(what, highlight=False)
+    if why:
+        console.print(why, highlight=False)
     console.print(f"{case.name}: periodic state after {o['cycles']} cycles, "
                   f"{o['calibration_iterations']} calibration pass(es), {fres.wall_time_s:.1f} s wall time")
     console.print(summary_table(fres))

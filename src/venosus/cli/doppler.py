@@ -19,23 +19,24 @@ def register(sub) -> None:
                         description=__doc__.split("\n\n")[0] + " Q = h Vmax_bar pi D^2/4 (Eq. 8.7).")
     v = f.add_mutually_exclusive_group(required=True)
     v.add_argument("--vmax-trace", metavar="FILE", help="CSV t_s,vmax_cm_s of the maximum velocity")
-    v.add_argument("--vmax-cm-s", type=float, metavar="V", help="time-averaged maximum velocity, cm/s")
+    v.add_argument("--vmax-cm-s", type=float, metavar="CM_S", help="time-averaged maximum velocity (cm/s)")
     d = f.add_mutually_exclusive_group(required=True)
-    d.add_argument("--diameter-mm", type=float, metavar="D", help="vessel diameter, mm")
+    d.add_argument("--diameter-mm", type=float, metavar="MM", help="vessel diameter (mm)")
     d.add_argument("--diameter-trace", metavar="FILE", help="CSV t_s,d_mm of the diameter")
-    f.add_argument("--h", type=float, required=True, help="velocity-profile coefficient h_bar (Eq. 8.5), 0 < h <= 1")
-    f.add_argument("--h-sd", type=float, default=DEFAULT_H_SD,
+    f.add_argument("--h", type=float, required=True, metavar="H",
+                   help="velocity-profile coefficient h_bar (Eq. 8.5; -), 0 < h <= 1, e.g. 0.69 at the DV inlet")
+    f.add_argument("--h-sd", type=float, default=DEFAULT_H_SD, metavar="H",
                    help=f"standard deviation of h (default {DEFAULT_H_SD}: DV-inlet spread, Table 8.4)")
-    f.add_argument("--diameter-sd-mm", type=float, default=DEFAULT_DIAMETER_SD_MM,
+    f.add_argument("--diameter-sd-mm", type=float, default=DEFAULT_DIAMETER_SD_MM, metavar="MM",
                    help=f"standard deviation of the diameter, mm (default {DEFAULT_DIAMETER_SD_MM}; assumed)")
-    f.add_argument("--vmax-sd-cm-s", type=float, default=0.0,
+    f.add_argument("--vmax-sd-cm-s", type=float, default=0.0, metavar="CM_S",
                    help="standard deviation of the mean maximum velocity, cm/s (default 0)")
-    f.add_argument("--period-s", type=float, default=None,
+    f.add_argument("--period-s", type=float, default=None, metavar="S",
                    help="treat each trace as one cycle of this period (periodic spline); "
                         "default: the record from first to last sample")
     f.add_argument("--monte-carlo", type=int, default=0, metavar="N",
                    help="also propagate the uncertainties with N random samples (default 0: off)")
-    f.add_argument("--seed", type=int, default=0, help="random seed of --monte-carlo (default 0)")
+    f.add_argument("--seed", type=int, default=0, metavar="N", help="random seed of --monte-carlo (default 0)")
     f.add_argument("--json", action="store_true", help="print the result as one JSON object")
     f.set_defaults(func=flow_command)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

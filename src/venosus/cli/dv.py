@@ -9,11 +9,14 @@ from __future__ import annotations
 import json
 import pathlib
 
+from venosus.cli.options import renamed
 from venosus.errors import InputError
 from venosus.io.outputs import output_dir
 from venosus.io.schema import check_number
 
 
+#: the defaults of every dv command: the reference case on the coarsest grid (a bare command is quick)
+DEFAULT_CASE, DEFAULT_GRID = 2, 1
 #: the most cardiac cycles one ``dv cfd`` run takes (a bound on the work: 86 steps of minutes each)
 MAX_CYCLES = 50
 
@@ -93,7 +96,7 @@ def _pipe(args) -> int:
 
     from venosus.threed import pipe
 
-    check_number(args.h, "--h", lo=0.05, hi=1.5, unit="mm")  # below 0.05 mm: millions of cells
+    check_number(args.h, "--mesh-size-mm", lo=0.05, hi=1.5, unit="mm")  # below 0.05 mm: millions of cells
     _int_in(args.steps_per_period, "--steps-per-period", 8, 2000)
     check_number(args.periods, "--periods", lo=0.0, hi=20.0, lo_open=True)
     comm = MPI.COMM_WORLD
@@ -149,46 +152,52 @@ def register(sub) -> None:
     p = sub.add_parser("dv", help="3D model of the IUV/DV/LPV bifurcation (thesis chapter 8)")
     dv = p.add_subparsers(dest="dv_command", metavar="SUBCOMMAND")
 
+    def case_grid(q, grid_help: str):
+        q.add_argument("--case", type=int, default=DEFAULT_CASE, metavar="N",
+                       help=f"case of thesis Table 8.4, 1-9 (default: {DEFAULT_CASE}, the reference case)")
+        q.add_argument("--grid", type=int, default=DEFAULT_GRID, metavar="N",
+                       help=f"grid level 1-4 of Table 8.5 (default: {DEFAULT_GRID}, the coarsest); {grid_help}")
+        q.add_argument("--set", action="append", metavar="NAME=VALUE",
+                       help="override a geometry parameter (mm, deg), repeatable, e.g. notch_radius=0.5")
+
     m = dv.add_parser("mesh", help="mesh a Table 8.4 case (XDMF for ParaView)")
-    m.add_argument("--case", type=int, default=2)
-    m.add_argument("--grid", type=int, default=2, help="grid level 1-4 (Table 8.5)")
-    m.add_argument("--out", default="dv_mesh")
+    case_grid(m, "grid 2 takes about a minute")
     m.add_argument("--wall", action="store_true", help="also mesh the wall solid (conforming)")
-    m.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="override a geometry parameter (mm / deg), e.g. notch_radius=0.5")
+    m.add_argument("--out", default="dv_mesh", metavar="DIR", help="output folder (default: dv_mesh)")
     m.set_defaults(func=_mesh)
 
     q = dv.add_parser("pipe", help="verification: Poiseuille / Womersley flow in a tube with a lumped outlet")
     g = q.add_mutually_exclusive_group(required=True)
-    g.add_argument("--steady", action="store_true")
-    g.add_argument("--womersley", action="store_true")
-    q.add_argument("--h", type=float, default=0.6, help="mesh size in mm (tube R = 1.5 mm, L = 10 mm)")
-    q.add_argument("--steps-per-period", type=int, default=80)
-    q.add_argument("--periods", type=float, default=1.0)
-    q.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="direct")
-    q.add_argument("--out", default="dv_pipe")
+    g.add_argument("--steady", action="store_true", help="steady Poiseuille flow")
+    g.add_argument("--womersley", action="store_true", help="pulsatile Womersley flow")
+    renamed(q, "--mesh-size-mm", "--h", type=float, default=0.6, dest="h", metavar="MM",
+            help="mesh size (mm; tube R = 1.5 mm, L = 10 mm; default: 0.6)")
+    q.add_argument("--steps-per-period", type=int, default=80, metavar="N", help="time steps per period (default: 80)")
+    q.add_argument("--periods", type=float, default=1.0, metavar="N", help="periods to run (default: 1)")
+    q.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="direct",
+                   help="linear solver (default: direct; see dv cfd)")
+    q.add_argument("--out", default="dv_pipe", metavar="DIR", help="output folder (default: dv_pipe)")
     q.set_defaults(func=_pipe)
 
     c = dv.add_parser("cfd", help="rigid-wall CFD of a Table 8.4 case with lumped ends (summary.json, figures, XDMF)")
-    c.add_argument("--case", type=int, default=1)
-    c.add_argument("--grid", type=int, default=2)
-    c.add_argument("--cycles", type=int, default=3, help="cardiac cycles after the ramp (0.43 s each)")
-    c.add_argument("--ramp", type=float, default=0.2, help="initialisation ramp (s)")
+    case_grid(c, "one cycle takes about 1 min on grid 1 and 7 min on grid 2 on two ranks (README, Speed)")
+    c.add_argument("--cycles", type=int, default=3, metavar="N",
+                   help="cardiac cycles after the ramp (0.43 s each; default: 3, as the thesis)")
+    c.add_argument("--ramp", type=float, default=0.2, metavar="S", help="initialisation ramp (s; default: 0.2)")
     c.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="lagged",
                    help="lagged: GMRES preconditioned by a lagged MUMPS LU (fastest, default); direct: LU every "
                         "iteration; krylov: FGMRES + Schur field split")
-    c.add_argument("--wave-speed", type=float, default=None,
-                   help="constant wave speed (m/s) for Zc = rho c / A; default: tube model of Table 8.2")
+    c.add_argument("--wave-speed", type=float, default=None, metavar="M_S",
+                   help="constant wave speed (m/s) for Zc = rho c / A (default: the tube model of Table 8.2)")
     c.add_argument("--ivc-waveform", metavar="FILE", default="",
                    help="CSV table t_over_T,PW replacing the built-in IVC waveform PW(t) of Eq. 8.22 (the "
                         "1D scenarios' ivc_waveform)")
     c.add_argument("--a-wave-extra-mmhg", type=float, default=0.0, metavar="MMHG",
-                   help="extra height of the IVC A wave in mmHg (raised end-diastolic pressure; the 1D "
-                        "scenarios' A_wave_extra_mmHg)")
-    c.add_argument("--fields-every", type=int, default=4, help="XDMF output every N steps of the last cycle (0: none)")
-    c.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="override a geometry parameter (mm / deg), e.g. notch_radius=0.5")
-    c.add_argument("--out", default="dv_cfd")
+                   help="extra height of the IVC A wave (mmHg; raised end-diastolic pressure; the 1D "
+                        "scenarios' A_wave_extra_mmHg; default: 0)")
+    c.add_argument("--fields-every", type=int, default=4, metavar="N",
+                   help="XDMF output every N steps of the last cycle (0: none; default: 4)")
+    c.add_argument("--out", default="dv_cfd", metavar="DIR", help="output folder (default: dv_cfd)")
     c.set_defaults(func=_cfd)
 
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

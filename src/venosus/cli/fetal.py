@@ -10,9 +10,10 @@ def register(sub) -> None:
     p = sub.add_parser("fetal", help="fetal venous-return model: scenarios and sweeps (chapters 2, 8, 9)")
     s = p.add_subparsers(dest="fetal_command", metavar="ACTION", required=True)
     run = s.add_parser("run", help="run one scenario (a YAML file or a built-in name) to periodic state")
-    run.add_argument("scenario", help="scenario file, or a built-in name (see 'venosus fetal list')")
-    run.add_argument("--out", type=Path, required=True, help="output directory")
-    run.add_argument("--no-progress", action="store_true")
+    run.add_argument("scenario", metavar="SCENARIO", help="scenario file, or a built-in name (see 'venosus fetal list')")
+    run.add_argument("--out", type=Path, required=True, metavar="DIR",
+                     help="output folder (summary.json, histories.csv, figures, report.html)")
+    run.add_argument("--no-progress", action="store_true", help="no progress line")
     run.set_defaults(func=cmd_run)
     ls = s.add_parser("list", help="list the built-in scenarios")
     ls.set_defaults(func=cmd_list)

@@ -1,7 +1,7 @@
 """``venosus wall``: inflate a tube model, fit a wall model to data, wave speed versus pressure.
 
     venosus wall inflate --model iso-exp --param a1=2423.3 --param a2=460.8 --param a3=5.90 \\
-        --Ri 2.14e-3 --H 0.3057e-3 --pressures 0:2000:100 --out curve.csv
+        --Ri 2.14e-3 --thickness 0.3057e-3 --pressures 0:2000:100 --out out/curve.csv
     venosus wall fit data.csv --model iso-exp --ri-over-h 7.0 --out params.json --plot fit.png
     venosus wall pwv --params-file params.json --pressures 0:1500:50 --out pwv.csv --plot pwv.png
 
@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from venosus.cli.options import renamed
 from venosus.errors import InputError
 from venosus.io.schema import check_number
 
@@ -59,11 +60,13 @@ def parse_pressures(text: str, flag: str = "--pressures") -> np.ndarray:
 
 
 def _geometry_args(p):
-    p.add_argument("--Ri", type=float, help="unloaded inner radius (m)")
-    p.add_argument("--H", type=float, help="unloaded wall thickness (m)")
-    p.add_argument("--Ro", type=float, help="unloaded outer radius (m)")
-    p.add_argument("--ri-over-h", type=float, dest="ri_over_h", help="radius-to-thickness ratio Ri/H")
-    p.add_argument("--lambda-z", type=float, dest="lambda_z", help="axial stretch (default 1 or from file)")
+    p.add_argument("--Ri", type=float, metavar="M", help="unloaded inner radius (m)")
+    renamed(p, "--thickness", "--H", type=float, dest="H", metavar="M", help="unloaded wall thickness (m)")
+    p.add_argument("--Ro", type=float, metavar="M", help="unloaded outer radius (m)")
+    p.add_argument("--ri-over-h", type=float, dest="ri_over_h", metavar="RATIO",
+                   help="radius-to-thickness ratio Ri/H (-)")
+    p.add_argument("--lambda-z", type=float, dest="lambda_z", metavar="STRETCH",
+                   help="axial stretch (-; default: 1, or the value in the data or params file)")
 
 
 #: axial stretch range (a choice: veins in situ are stretched 1.0-1.6; a shortening below 0.5 folds)
@@ -73,11 +76,14 @@ GEOMETRY_FLAGS = {"Ri": (1e-5, 0.05), "H": (1e-6, 0.02), "Ro": (1e-5, 0.07), "ri
                   "A0": (1e-12, 1e-2)}
 
 
+_FLAG = {"H": "--thickness", "ri_over_h": "--ri-over-h"}
+
+
 def _check_geometry_flags(args) -> None:
     for name, (lo, hi) in GEOMETRY_FLAGS.items():
         v = getattr(args, name, None)
         if v is not None:
-            flag = "--" + name.replace("_", "-")
+            flag = _FLAG.get(name, "--" + name)
             check_number(v, flag, lo=lo, hi=hi, unit="" if name == "ri_over_h" else ("m^2" if name == "A0" else "m"))
 
 
@@ -103,7 +109,7 @@ def _model(args):
     Ri = args.Ri if args.Ri is not None else pf.geometry.Ri
     thick = [k for k in ("H", "Ro", "ri_over_h") if getattr(args, k) is not None]
     if len(thick) > 1:
-        raise InputError(f"give only one of --H, --Ro, --ri-over-h (got {', '.join(thick)})")
+        raise InputError(f"give only one of --thickness, --Ro, --ri-over-h (got {', '.join(_FLAG.get(k, '--' + k) for k in thick)})")
     if args.H is not None:
         geom = TubeGeometry.from_thickness(Ri, args.H)
     elif args.Ro is not None:
@@ -113,7 +119,7 @@ def _model(args):
     elif pf is not None:
         geom = TubeGeometry(Ri, pf.geometry.Ro if args.Ri is None else Ri + pf.geometry.H)
     else:
-        raise InputError("give the wall thickness: --H, --Ro or --ri-over-h")
+        raise InputError("give the wall thickness: --thickness, --Ro or --ri-over-h")
     lz = args.lambda_z if args.lambda_z is not None else (pf.lambda_z if pf else 1.0)
     check_number(lz, "--lambda-z", lo=LAMBDA_Z[0], hi=LAMBDA_Z[1])
     return material, geom, lz
@@ -254,40 +260,47 @@ def register(sub) -> None:
     ws.required = True
 
     def model_args(p):
-        p.add_argument("--model", help="neo-hooke, iso-exp, fiber or hgo")
-        p.add_argument("--param", action="append", metavar="NAME=VALUE", help="model parameter (SI, angles in deg)")
-        p.add_argument("--params-file", dest="params_file", help="params.json written by 'wall fit'")
+        p.add_argument("--model", metavar="MODEL", help="neo-hooke, iso-exp, fiber or hgo")
+        p.add_argument("--param", action="append", metavar="NAME=VALUE",
+                       help="model parameter, repeatable (SI: Pa; angles in deg)")
+        p.add_argument("--params-file", dest="params_file", metavar="FILE", help="params.json written by 'wall fit'")
         _geometry_args(p)
 
     p = ws.add_parser("inflate", help="pressure -> inner/outer radius and reduced axial force")
     model_args(p)
-    p.add_argument("--pressures", required=True, help="start:stop:step (stop included) or list, Pa")
-    p.add_argument("--n-elements", dest="n_elements", type=int, default=20, help="FE elements when kappa is given")
-    p.add_argument("--out", required=True, help="CSV with columns p_Pa, ri_m, ro_m, Fz_N")
+    p.add_argument("--pressures", required=True, metavar="PA",
+                   help="transmural pressures (Pa): start:stop:step (stop included) or a comma-separated list")
+    p.add_argument("--n-elements", dest="n_elements", type=int, default=20, metavar="N",
+                   help="radial finite elements when the model has kappa (default: 20)")
+    p.add_argument("--out", required=True, metavar="FILE", help="CSV with columns p_Pa, ri_m, ro_m, Fz_N")
     p.set_defaults(func=cmd_inflate)
 
     p = ws.add_parser("fit", help="fit a wall model to inflation(-extension) data")
-    p.add_argument("data", help="CSV with p_mmHg|p_Pa, ri_mm|ri_m|di_mm, optional Fz_mN|Fz_N")
-    p.add_argument("--model", required=True, choices=("iso-exp", "fiber"))
+    p.add_argument("data", metavar="FILE", help="CSV with p_mmHg|p_Pa, ri_mm|ri_m|di_mm, optional Fz_mN|Fz_N")
+    p.add_argument("--model", required=True, choices=("iso-exp", "fiber"), help="iso-exp (chapter 6) or fiber (chapter 7)")
     _geometry_args(p)
-    p.add_argument("--A0", type=float, help="unloaded wall area pi (Ro^2 - Ri^2) (m^2); fiber: Ri is fitted")
-    p.add_argument("--method", help="iso-exp: direct (default), alg1, alg1-log; fiber: direct (default), alg2")
-    p.add_argument("--a1-min", dest="a1_min", type=float, default=100.0, help="lower bound of a1 (Pa)")
+    p.add_argument("--A0", type=float, metavar="M2",
+                   help="unloaded wall area pi (Ro^2 - Ri^2) (m^2); fiber: Ri is then fitted")
+    p.add_argument("--method", metavar="METHOD",
+                   help="iso-exp: direct, alg1, alg1-log; fiber: direct, alg2 (default: direct)")
+    p.add_argument("--a1-min", dest="a1_min", type=float, default=100.0, metavar="PA",
+                   help="lower bound of a1 (Pa; default: 100, as the thesis' fits)")
     p.add_argument("--subtract-p0", dest="subtract_p0", action="store_true",
                    help="subtract the lowest pressure from all points (Sec. 6.2.1)")
-    p.add_argument("--radius-noise", dest="radius_noise", type=float, default=0.01,
-                   help="allowed radius drop with rising pressure, fraction of the largest radius")
-    p.add_argument("--bootstrap", type=int, default=0, help="bootstrap refits for the uncertainty")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", required=True, help="params.json")
-    p.add_argument("--plot", help="PNG of data and model")
+    p.add_argument("--radius-noise", dest="radius_noise", type=float, default=0.01, metavar="FRACTION",
+                   help="allowed radius drop with rising pressure, fraction of the largest radius (default: 0.01)")
+    p.add_argument("--bootstrap", type=int, default=0, metavar="N", help="bootstrap refits for the uncertainty (default: 0)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="random seed of the bootstrap (default: 0)")
+    p.add_argument("--out", required=True, metavar="FILE", help="params.json")
+    p.add_argument("--plot", metavar="FILE", help="PNG of data and model")
     p.set_defaults(func=cmd_fit)
 
     p = ws.add_parser("pwv", help="Bramwell-Hill wave speed versus pressure (Fig. 7.7)")
     model_args(p)
-    p.add_argument("--pressures", default="0:1500:50", help="Pa (default 0:1500:50)")
-    p.add_argument("--rho", type=float, default=1060.0, help="blood density (kg/m^3)")
-    p.add_argument("--out", help="CSV with p_Pa, A_m2, C_m2_per_Pa, c_m_per_s")
-    p.add_argument("--plot", help="PNG of wave speed against pressure")
+    p.add_argument("--pressures", default="0:1500:50", metavar="PA",
+                   help="transmural pressures (Pa), start:stop:step or a list (default: 0:1500:50)")
+    p.add_argument("--rho", type=float, default=1060.0, metavar="KG_M3",
+                   help="blood density (kg/m^3; default: 1060, Sec. 8.2.2)")
+    p.add_argument("--out", metavar="FILE", help="CSV with p_Pa, A_m2, C_m2_per_Pa, c_m_per_s")
+    p.add_argument("--plot", metavar="FILE", help="PNG of wave speed against pressure")
     p.set_defaults(func=cmd_pwv)
-

@@ -124,3 +124,44 @@ def ivc_end_drop(fres) -> dict:
     return {"p_DVout_mmHg": p_out, "p_IVC_mmHg": p_ivc, "drop_mmHg": total, "R2_part_mmHg": r2,
             "series_impedance_part_mmHg": total - r2,
             "portocaval_gradient_mmHg": fres.outputs.get("portocaval_gradient_mmHg", float("nan"))}
+
+
+#: why the 1D model departs from the 3D FSI model, per kind of output (report.html, "Why the 1D model differs")
+DEPARTURE_REASONS = {
+    "flow": "no 3D isthmus jet, and the Windkessel series impedance rho c/A that dissipates {drop:.2f} mmHg of "
+            "mean pressure at the DV outlet",
+    "velocity": "Vmax = Vmean/h with an assumed h, and the flow limited by the series impedance rho c/A",
+    "pulsatility": "the pulsation of a 1D wave model with an assumed h (no 3D jet or secondary flow)",
+    "diameter": "the wall law of a straight, locally loaded tube (stiff at the model's 5-6 mmHg), not the 3D solid",
+}
+
+
+def _kind(key: str) -> str:
+    if key.startswith("DPI"):
+        return "diameter"
+    if key.startswith("PIV"):
+        return "pulsatility"
+    if key.startswith(("Vmax", "Vmean")):
+        return "velocity"
+    return "flow"
+
+
+def lead(fres) -> tuple[str, str]:
+    """(what is compared with what, where the model departs most and why): the first lines of the demo's
+    terminal output and of report.html (whose section ``#differences`` explains the departures)."""
+    rows = [r for r in comparison_rows(fres) if not r["shared_input"]]
+    what = (f"Compared: the 1D model's time averages over its last cardiac cycle against "
+            f"{reference_source(fres.case)}." if rows else
+            f"The 1D model alone: {reference_source(fres.case)}.")
+    if not rows:
+        return what, ""
+    worst = sorted(rows, key=lambda r: -abs(r["relative_difference"]))[:3]
+    drop = ivc_end_drop(fres)["series_impedance_part_mmHg"]
+    groups: dict[str, list[str]] = {}
+    for r in worst:
+        d = digits(r["unit"], r["key"])
+        groups.setdefault(_kind(r["key"]), []).append(
+            f"{r['key']} {r['model']:.{d}f} vs {r['thesis']:.{d}f} ({100 * r['relative_difference']:+.0f} %)")
+    parts = [f"{', '.join(items)}: {DEPARTURE_REASONS[kind].format(drop=drop)}" for kind, items in groups.items()]
+    why = f"Largest departures: {'; '.join(parts)} (report.html, section 'Why the 1D model differs')."
+    return what, why

@@ -38,8 +38,8 @@ PATHS = (("UV/IUV \u2192 DV \u2192 IVC", ("IUV",) + tuple(f"DV{k + 1}" for k in 
          ("IUV \u2192 LPV \u2192 HeR", ("IUV", "LPV"), "HeR", LPV_COLOUR))
 
 #: key indices of the comparison figure: (output key, label) by panel
-COMPARE_VELOCITIES = (("Vmax_DVin_cm_s", "Vmax DV inlet"), ("Vmean_DVin_cm_s", "Vmean DV inlet"),
-                      ("Vmax_DVout_cm_s", "Vmax DV outlet"), ("Vmean_DVout_cm_s", "Vmean DV outlet"))
+COMPARE_VELOCITIES = (("Vmax_DVin_cm_s", "time-avg. Vmax DV inlet"), ("Vmean_DVin_cm_s", "time-avg. Vmean DV inlet"),
+                      ("Vmax_DVout_cm_s", "time-avg. Vmax DV outlet"), ("Vmean_DVout_cm_s", "time-avg. Vmean DV outlet"))
 COMPARE_INDICES = (("Qsplit_DV_IUV", "Q_DV / Q_IUV"), ("Q_DV_over_Q_UV", "Q_DV / Q_UV"),
                    ("PIV_DVin", "PIV DV inlet"), ("PIV_DVout", "PIV DV outlet"),
                    ("DPI_DVin", "DPI DV inlet"), ("DPI_DVout", "DPI DV outlet"))
@@ -92,7 +92,7 @@ def dv_velocity_figure(fres, path) -> Path:
     ref = thesis_reference(case).get("Vmax_DVin_cm_s")
     if ref is not None:
         ax.axhline(ref, color=THESIS_COLOUR, lw=1.2, ls=":",
-                   label=f"thesis mean Vmax {ref:g} cm/s (Table 8.4 case {case.thesis_case})")
+                   label=f"thesis: time-averaged Vmax {ref:g} cm/s (Table 8.4 case {case.thesis_case}, 3D FSI)")
     colours = {"S": "#c0392b", "D": "#27ae60", "A": "#8e44ad"}
     for key in ("S", "D", "A"):
         v = feat.get(f"{key}_cm_s")

@@ -234,8 +234,8 @@ def register_sweep(fetal_subparsers) -> None:
         description="Run the samples of a sweep file (a grid of parameter values or a Monte Carlo sample "
                     "of the uncertain inputs) on a local Dask cluster or an existing scheduler, writing "
                     "each result as it arrives; rerun the same command to resume an interrupted sweep.")
-    p.add_argument("sweep", help=f"sweep file (YAML), or a built-in sweep ({', '.join(builtin_sweeps())})")
-    p.add_argument("--out", type=Path, required=True, help="output directory (results.jsonl, results.csv, "
+    p.add_argument("sweep", metavar="SWEEP", help=f"sweep file (YAML), or a built-in sweep ({', '.join(builtin_sweeps())})")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (results.jsonl, results.csv, "
                                                            "summary.csv/json, sweep.png)")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="address of a running Dask scheduler (e.g. tcp://host:8786); default: a local cluster")

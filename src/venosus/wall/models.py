@@ -25,9 +25,10 @@ VALID = {"neo-hooke": ("c1", "kappa"), "iso-exp": ("a1", "a2", "a3", "c1", "k1",
 def make_material(model: str, params: Mapping, source: str = "--param") -> Material:
     """Build the material of ``model`` from a parameter mapping (SI units, angles in degrees)."""
     if model not in MODELS:
-        raise InputError(f"{source}: unknown model '{model}' (expected one of {', '.join(MODELS)})"
+        where = "--model" if source == "--param" else f"{source}: model"
+        raise InputError(f"{where} {model}: unknown model (expected one of {', '.join(MODELS)})"
                          f"{suggest(model, MODELS)}")
-    s = Section(dict(params), source, "params")
+    s = Section(dict(params), source, "" if source == "--param" else "params")
     for key in s.keys():
         if key not in VALID[model]:
             raise s.error(key, f"unknown parameter '{key}' of model {model} (expected "

@@ -85,11 +85,10 @@ class FieldSampler:
 
     def advance(self, target: int, rows: np.ndarray, k_next: np.ndarray) -> None:
         """Advance to ``times[target]``: probe rows into ``rows`` (next one ``k_next[0]``), field rows to the sink."""
-        sim, times = self.sim, self.times
         while self.next < len(self.indices) and self.indices[self.next] <= target:
             self._field_at(int(self.indices[self.next]), rows, k_next)
             self.next += 1
-        self._plain(times[target], rows, k_next)
+        self._plain(self.times[target], rows, k_next)
 
     # -- internals ----------------------------------------------------------------------------------
     def _plain(self, t_stop: float, rows, k_next) -> None:

@@ -25,7 +25,6 @@ from venosus.oned.network import Network, SolverOptions
 from venosus.oned.run_plan import MAX_NODE_UPDATES, MAX_OUTPUT_ROWS  # noqa: F401  (the bounds, here before)
 
 
-
 @dataclass
 class RunResult:
     """Probe histories (SI) and the run summary."""

@@ -34,6 +34,14 @@ def cmd_list(args) -> int:
     return 0
 
 
+def short_label(text: str, width: int = 40) -> str:
+    """``text`` cut at a word boundary to at most ``width`` characters (an ellipsis marks a cut)."""
+    if len(text) <= width:
+        return text
+    cut = text[:width - 1].rsplit(" ", 1)[0].rstrip(" ,;:(")
+    return cut + "\u2026"
+
+
 def run_with_progress(case, show: bool, console=None):
     """run_case, with a live line on a terminal: calibration pass, cycle, and the periodicity criterion.
 
@@ -51,7 +59,7 @@ def run_with_progress(case, show: bool, console=None):
     console = console or Console(stderr=True)
     columns = (SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn())
     with Progress(*columns, transient=True, console=console) as bar:
-        task = bar.add_task(f"{case.name[:40]}: starting", total=None)
+        task = bar.add_task(f"{short_label(case.name)}: starting", total=None)
         return run_case(case, progress=lambda p: bar.update(task, description=p.describe()))
 
 

@@ -4,7 +4,7 @@ PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 PYTHON312 := $(shell ./.ci/find-python)
 
-.PHONY: setup demo test test-all bench clean
+.PHONY: setup demo test test-all bench docs clean
 
 $(STAMP): pyproject.toml
 	@test -n "$(PYTHON312)" || { echo "error: no Python >= 3.12 found (tried python3.12, pyenv versions 3.12*/3.13*). Install Python 3.12 and retry." >&2; exit 1; }
@@ -31,5 +31,9 @@ test-all: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/oned_speed.py
 
+# the user guide (docs/) and the API reference (the docstrings) into site/; any warning fails the build
+docs: $(STAMP)
+	$(VENV)/bin/mkdocs build --strict --clean --config-file mkdocs.yml --site-dir site
+
 clean:
-	rm -rf $(VENV) demo-out .pytest_cache
+	rm -rf $(VENV) demo-out .pytest_cache site

@@ -16,11 +16,7 @@ import venosus
 ENTRY_POINTS = sorted(venosus._ENTRY_POINTS)
 #: entry points whose defining module has no docstring for them yet (a dataclass's generated signature or
 #: nothing): strict xfail, so the list shrinks as soon as the docstring is written there
-DOCSTRING_PENDING = {
-    "builtin_scenarios": "venosus/fetal/scenarios.py: builtin_names",
-    "FetalResult": "venosus/fetal/run.py: FetalResult",
-    "CFDConfig": "venosus/threed/cfd.py: CFDConfig",
-}
+DOCSTRING_PENDING: dict[str, str] = {}
 #: modules ``import venosus`` must not import: the optional 3D stack, plotting, the compiled 1D solver,
 #: the sweep cluster and every venosus subpackage
 HEAVY = ("dolfinx", "gmsh", "ufl", "basix", "petsc4py", "mpi4py", "matplotlib", "numba", "scipy", "dask",

@@ -61,7 +61,8 @@ SCRIPTS = {
 
 
 def test_every_example_is_run():
-    found = {p.relative_to(EXAMPLES).as_posix() for p in EXAMPLES.rglob("*.py")}
+    found = {p.relative_to(EXAMPLES).as_posix() for p in EXAMPLES.rglob("*.py")
+             if p.relative_to(EXAMPLES).parts[0] != "notebooks"}  # tests/examples/test_notebooks.py runs those
     assert found == set(SCRIPTS)
     for rel in found:  # each ends in its own check of its result
         assert re.search(r"^\s+check\(", (EXAMPLES / rel).read_text(), re.M), rel

@@ -30,6 +30,9 @@ CALIBRATION_MAXIT = 6
 
 @dataclass
 class FetalResult:
+    """A fetal run: its case, the 1D run of the last calibration pass, the clinical ``outputs`` and DV
+    waveform ``features`` of its last cycle, the calibration history, the network and the wall time (s)."""
+
     case: FetalCase
     result: RunResult
     outputs: dict

@@ -26,6 +26,7 @@ from venosus.io.schema import Section, suggest
 
 
 def builtin_names() -> list[str]:
+    """The names of the built-in scenarios (``venosus fetal list``), sorted."""
     d = resources.files("venosus").joinpath("data/scenarios")
     return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".yaml"))
 

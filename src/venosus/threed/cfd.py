@@ -53,7 +53,11 @@ PRESSURE_OUTPUT_ELEMENT = ("Lagrange", 2)
 
 @dataclass(frozen=True)
 class CFDConfig:
-    case: int = 1
+    """A rigid-wall CFD run of the bifurcation: Table 8.4 ``case``, Table 8.5 ``grid`` level, ``cycles`` after
+    a ``t_ramp`` (s) initialisation, time step ``dt`` (s), linear ``solver``, the lumped ends' forcing options
+    and output settings (``venosus dv cfd`` sets each from its flags)."""
+
+    case: int = 2
     grid: int = 1
     cycles: int = 3
     t_ramp: float = 0.2          # s, initialisation phase (a choice; the thesis gives no length)

@@ -3,12 +3,16 @@
 The reader is strict: unknown or misspelt keys, missing fields, non-positive lengths, areas or
 stiffness, bad vessel ends and unreadable signal files are :class:`~venosus.errors.InputError`
 messages that name the file and the key. A file whose top level has ``network:`` (a list of segments
-with ``sn``/``tn``) is openBF's format and is handed to :mod:`venosus.oned.openbf`.
+with ``sn``/``tn``) is openBF's format and is handed to :mod:`venosus.oned.openbf`, which warns about
+the keys openBF ignores (an error with ``strict``). Probes given to :func:`load_network` are added to
+either (:mod:`venosus.oned.probes`).
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from venosus.errors import InputError
@@ -18,6 +22,7 @@ from venosus.lumped import Resistance, UVCompartment, Windkessel3
 from venosus.units import MMHG
 from venosus.oned import boundaries as bc
 from venosus.oned.network import SIDES, Blood, End, Network, Probe, SolverOptions, Vessel
+from venosus.oned.probes import ProbeColumns, add_probes
 from venosus.oned.signals import Constant, parse_signal, read_columns
 from venosus.oned.wall_laws import Exponential, Laplace, Tabulated
 
@@ -26,20 +31,47 @@ MAX_NODES = 1_000_000  #: nodes per vessel (a guard against typos such as 1e10)
 NAME = r"[A-Za-z0-9_\-]+"  #: vessel and probe names (probe names head CSV columns)
 
 
-def load_network(path: str | Path) -> tuple[Network, SolverOptions]:
+@dataclass(frozen=True)
+class NetworkFile:
+    """A network file as read: the network (with any probes added), its solver options, the probe
+    columns a run writes (openBF's ``write_results`` and ``to_save``; the default for native files), the
+    one-line warnings of keys openBF ignores (always empty for native files), and the format."""
+
+    network: Network
+    options: SolverOptions
+    columns: ProbeColumns = ProbeColumns()
+    warnings: tuple[str, ...] = ()
+    format: str = "venosus"  #: "venosus" or "openbf"
+
+
+def load_network(path: str | Path, strict: bool = False,
+                 probes: Mapping[str, str] | Iterable[str] | None = None) -> tuple[Network, SolverOptions]:
     """Read a network file (native or openBF) into a validated network and solver options.
 
+    ``strict``: in an openBF file, a key that openBF ignores is an error instead of an
+    :class:`~venosus.oned.openbf.OpenBFWarning` (native files are always strict). ``probes``: probes to
+    add, {NAME: "VESSEL@FRACTION"} or ``"NAME=VESSEL@FRACTION"`` items (the command line's ``--probe``).
     Every problem is an :class:`InputError` with a one-line message (control characters of keys or
-    values quoted in it are escaped).
+    values quoted in it are escaped). :func:`read_network_file` also returns the probe columns to write.
     """
+    f = read_network_file(path, strict=strict, probes=probes)
+    return f.network, f.options
+
+
+def read_network_file(path: str | Path, strict: bool = False,
+                      probes: Mapping[str, str] | Iterable[str] | None = None) -> NetworkFile:
+    """:func:`load_network`, with the probe columns to write and the warnings given."""
     path = Path(path)
     try:
         data = load_yaml(path, "network file")
         if isinstance(data, dict) and "network" in data and "vessels" not in data:
-            from venosus.oned.openbf import read_openbf
+            from venosus.oned.openbf import read_openbf_file
 
-            return read_openbf(data, path)
-        return read_native(data, path)
+            f = read_openbf_file(data, path, strict=strict)
+        else:
+            net, opts = read_native(data, path)
+            f = NetworkFile(net, opts)
+        return replace(f, network=add_probes(f.network, probes))
     except InputError as exc:
         text = str(exc)
         if text.isprintable():

@@ -155,5 +155,7 @@ class SelectedColumns:
     def flush(self) -> None:
         self.inner.flush()
 
-    def __getattr__(self, name):
+    def __getattr__(self, name):  # rows, last_t, close(), ... of the wrapped writer
+        if name == "inner":
+            raise AttributeError(name)
         return getattr(self.inner, name)

@@ -66,7 +66,7 @@ def test_check_ok(tmp_path, capsys):
     assert main(["oned", "check", str(path)]) == 0
     out = capsys.readouterr()
     assert out.err == ""
-    assert out.out.strip() == f"{path}: ok: 2 vessels, 22 nodes, 1 junctions, 2 boundaries, 2 probes"
+    assert out.out.strip() == f"{path}: ok: 2 vessels, 22 nodes, 1 junction, 2 boundaries, 2 probes"
 
 
 def test_check_writes_nothing(tmp_path, capsys):
@@ -218,3 +218,16 @@ def test_run_suction_stops(tmp_path, capsys):
     err, data, _ = _unstable(capsys, tmp_path, d)
     assert "vessel 'v1'" in err and "node" in err and "t = " in err
     assert data[-1, 3] < 1e-4  # the area had fallen before the run stopped
+
+
+def test_run_with_added_probe_writes_its_columns(tmp_path, capsys):
+    """--probe NAME=VESSEL@FRACTION adds a probe; at a node it equals the node's own probe."""
+    path = write(tmp_path, tiny())
+    out = tmp_path / "o"
+    assert main(["oned", "run", str(path), "--out", str(out), "--no-progress", "--probe", "end=v2@1.0"]) == 0
+    header, data = read_probes(out / "probes.csv")
+    assert "end.p" in header and "out.p" in header
+    # 'out' is v2@1 in the file: the same node, so the same values
+    assert np.array_equal(data[:, header.index("end.p")], data[:, header.index("out.p")])
+    assert main(["oned", "run", str(path), "--out", str(out), "--no-progress", "--probe", "x=nope@0.5"]) == 2
+    assert "--probe" in capsys.readouterr().err

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import shutil
+import warnings
 from pathlib import Path
 
 import pytest
@@ -40,9 +41,9 @@ def base() -> dict:
     }
 
 
-def check_error(path: Path, capsys, *fragments: str) -> str:
+def check_error(path: Path, capsys, *fragments: str, strict: bool = False) -> str:
     """``oned check`` fails with one line naming the file and all ``fragments``; so does load_network."""
-    rc = main(["oned", "check", str(path)])
+    rc = main(["oned", "check", str(path), *(["--strict"] if strict else [])])
     captured = capsys.readouterr()
     err = captured.err
     assert rc == 2, f"exit status {rc}, stderr {err!r}, stdout {captured.out!r}"
@@ -51,8 +52,9 @@ def check_error(path: Path, capsys, *fragments: str) -> str:
     assert str(path) in err, err
     for f in fragments:
         assert f in err, f"{f!r} not in {err!r}"
-    with pytest.raises(InputError) as exc:
-        load_network(path)
+    with pytest.raises(InputError) as exc, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        load_network(path, strict=strict)
     assert str(exc.value) in err
     return err
 
@@ -395,18 +397,22 @@ def test_bad_wall_table(tmp_path, capsys):
 # -- openBF files -------------------------------------------------------------------------------------
 
 def test_openbf_circle_of_willis_misspelt_key(capsys):
-    check_error(require(COW), capsys, "network[0].gamma profile", "unknown key 'gamma profile'",
-                 "did you mean 'gamma_profile'?")
+    """openBF ignores 'gamma profile' (users issue): --strict refuses it, naming it and openBF's default."""
+    check_error(require(COW), capsys, "network[0].gamma profile", "openBF ignores this key",
+                "did you mean 'gamma_profile'?", strict=True)
+    assert main(["oned", "check", str(COW)]) == 0  # without --strict: warnings, and it loads
+    err = capsys.readouterr().err
+    assert "warning:" in err and "gamma profile" in err and "gamma_profile = 2" in err
 
 
 def test_openbf_circle_of_willis_missing_inlet_file(tmp_path, capsys):
-    text = require(COW).read_text().replace("gamma profile", "gamma_profile")
-    path = write(tmp_path, text, "cow.yaml")
-    # its wk3 outlets give R1 and Cc only: a clear error, not a guess
-    check_error(path, capsys, "network[7].R2", "missing", "three-element Windkessel")
-    text = text.replace("    outlet: wk3\n", "    outlet: wk3\n    R2: 1.0e9\n")
-    path = write(tmp_path, text, "cow.yaml")
-    check_error(path, capsys, "inlet_file: missing (required)", "inlet node 1")
+    text = require(COW).read_text()
+    path = write(tmp_path, text, "cow.yaml")  # the copy has no inlet .dat beside it
+    assert main(["oned", "check", str(path)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert all(ln.startswith("venosus oned: warning: ") for ln in lines[:-1])  # the keys openBF ignores
+    assert lines[-1].startswith("venosus oned: error: ") and "inlet_file (default from project_name)" in lines[-1]
+    assert "circle_of_willis_inlet.dat" in lines[-1] and "No such file" in lines[-1]
 
 
 def _ibif(tmp_path, change) -> Path:
@@ -418,31 +424,34 @@ def _ibif(tmp_path, change) -> Path:
 
 
 OPENBF_CASES = [
-    ("no-inlet-file", lambda d: d.pop("inlet_file"), ["inlet_file: missing (required)"]),
+    ("no-inlet-file", lambda d: (d.pop("inlet_file"), d.pop("project_name", None)),
+     ["inlet_file: missing (required, or project_name"]),
     ("inlet-file-absent", lambda d: d.update(inlet_file="gone.dat"), ["inlet_file", "gone.dat", "No such file"]),
     ("solver-misspelt", lambda d: d["solver"].update(Cfl=d["solver"].pop("Ccfl")),
-     ["solver.Cfl", "did you mean 'Ccfl'?"]),
-    ("blood-misspelt", lambda d: d["blood"].update(muu=d["blood"].pop("mu")), ["blood.muu", "did you mean 'mu'?"]),
-    ("segment-misspelt", lambda d: d["network"][0].update(lenght=1), ["network[0].lenght", "unknown key"]),
+     ["solver.Cfl", "did you mean 'Ccfl'?", "openBF ignores"], True),
+    ("blood-misspelt", lambda d: d["blood"].update(muu=d["blood"].pop("mu")), ["blood.muu", "did you mean 'mu'?", "openBF ignores"], True),
+    ("segment-misspelt", lambda d: d["network"][0].update(lenght=1), ["network[0].lenght", "openBF ignores"], True),
     ("segment-no-E", lambda d: d["network"][1].pop("E"), ["network[1].E: missing (required)"]),
     ("segment-no-radius", lambda d: d["network"][1].pop("R0"), ["network[1].Rp: missing"]),
     ("radius-negative", lambda d: d["network"][0].update(R0=-0.01), ["network[0].R0", "-0.01", "> 0"]),
     ("length-zero", lambda d: d["network"][0].update(L=0), ["network[0].L", "> 0"]),
-    ("R0-and-Rp", lambda d: d["network"][0].update(Rp=0.007), ["network[0].Rp", "R0, or Rp and Rd, not both"]),
+    ("R0-and-Rp", lambda d: d["network"][0].update(Rp=0.007), ["network[0].R0", "openBF ignores R0 when Rp is given"], True),
     ("Rt-out-of-range", lambda d: d["network"][1].update(outlet="reflection", Rt=1.5),
      ["network[1].Rt", "1.5", "<= 1"]),
-    ("outlet-kind", lambda d: d["network"][1].update(outlet="wk4"), ["network[1].outlet", "'wk4'", "wk3"]),
+    ("outlet-kind", lambda d: d["network"][1].update(outlet="wk4"), ["network[1].outlet", "openBF ignores this key"], True),
     ("blood-no-rho", lambda d: d["blood"].pop("rho"), ["blood.rho: missing"]),
     ("no-outlet-model", lambda d: [d["network"][1].pop(k) for k in ("R1", "R2", "Cc", "inlet_impedance_matching")],
      ["node 3", "'d1'", "no outlet model"]),
     ("two-inlets", lambda d: d["network"][2].update(sn=7), ["network", "nodes 1, 7", "one inlet"]),
     ("matching-on-reflection", lambda d: d["network"][1].update(outlet="reflection", Rt=0.5),
-     ["network[1]", "'R1' cannot be used together"]),
+     ["network[1].Rt", "openBF ignores Rt on a Windkessel outlet"], True),
     ("M-too-small", lambda d: d["network"][0].update(M=2), ["network[0].M", ">= 3"]),
     ("label-twice", lambda d: d["network"][2].update(label="d1"), ["'d1' is used twice"]),
 ]
 
 
-@pytest.mark.parametrize("change, fragments", [c[1:] for c in OPENBF_CASES], ids=[c[0] for c in OPENBF_CASES])
-def test_bad_openbf(tmp_path, capsys, change, fragments):
-    check_error(_ibif(tmp_path, change), capsys, *fragments)
+@pytest.mark.parametrize("change, fragments, strict", [(c[1], c[2], c[3] if len(c) > 3 else False) for c in OPENBF_CASES],
+                         ids=[c[0] for c in OPENBF_CASES])
+def test_bad_openbf(tmp_path, capsys, change, fragments, strict):
+    """Errors, and (strict) the keys openBF ignores: without --strict those are warnings."""
+    check_error(_ibif(tmp_path, change), capsys, *fragments, strict=strict)

@@ -18,27 +18,55 @@ def register(sub) -> None:
     run.add_argument("--cycles", type=int, help="run this many cardiac cycles (overrides the file)")
     run.add_argument("--t-end", type=float, help="run to this time in s (overrides the file)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
-    run.set_defaults(func=cmd_run)
     chk = s.add_parser("check", help="validate a network file only")
-    chk.add_argument("network", type=Path)
+    chk.add_argument("network", type=Path, metavar="FILE", help="network file (venosus YAML or openBF YAML)")
+    for q in (run, chk):
+        q.add_argument("--strict", action="store_true",
+                       help="openBF files: a key openBF ignores is an error (default: a warning naming it)")
+        q.add_argument("--probe", action="append", metavar="NAME=VESSEL@FRACTION",
+                       help="add a probe at a fraction 0-1 of a vessel's length, repeatable")
+    run.set_defaults(func=cmd_run)
     chk.set_defaults(func=cmd_check)
 
 
+def _read(args):
+    """The network file with --strict and --probe; each key openBF ignores is one warning line on stderr."""
+    import warnings
+
+    from venosus.oned.config import read_network_file
+    from venosus.oned.openbf import OpenBFWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OpenBFWarning)
+        try:
+            return read_network_file(args.network, strict=args.strict, probes=args.probe)
+        finally:
+            for w in caught:
+                if issubclass(w.category, OpenBFWarning):
+                    print(f"venosus oned: warning: {w.message}", file=sys.stderr)
+                else:
+                    warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
 def cmd_check(args) -> int:
-    from venosus.oned.config import load_network
 
     from venosus.errors import InputError
     from venosus.oned.simulation import Simulation
 
-    net, opts = load_network(args.network)
+    nf = _read(args)
+    net, opts = nf.network, nf.options
     nodes = sum(v.nodes for v in net.vessels)
     if opts.t_end is None and opts.cycles is None:
         raise InputError(f"{args.network}: solver: give t_end or cycles (or pass --t-end/--cycles to run)")
     if opts.cycles is not None and opts.period is None and Simulation(net, opts).signal_period() is None:
         raise InputError(f"{args.network}: solver.period: a periodic run needs the period (give "
                          f"solver.period, or use a periodic inflow table)")
-    print(f"{args.network}: ok: {len(net.vessels)} vessels, {nodes} nodes, {len(net.junctions)} junctions, "
-          f"{len(net.boundaries)} boundaries, {len(net.probes)} probes")
+    def n(k, one, many):
+        return f"{k} {one if k == 1 else many}"
+
+    print(f"{args.network}: ok: {n(len(net.vessels), 'vessel', 'vessels')}, {n(nodes, 'node', 'nodes')}, "
+          f"{n(len(net.junctions), 'junction', 'junctions')}, {n(len(net.boundaries), 'boundary', 'boundaries')}, "
+          f"{n(len(net.probes), 'probe', 'probes')}")
     return 0
 
 
@@ -47,7 +75,6 @@ def cmd_run(args) -> int:
     from venosus.io.outputs import output_dir, written
     from venosus.io.results import CsvRowWriter, write_json
     from venosus.units import MMHG
-    from venosus.oned.config import load_network
     from venosus.oned.plots import probe_waveforms
     from venosus.oned.simulation import Simulation
 
@@ -58,11 +85,12 @@ def cmd_run(args) -> int:
     if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
         raise InputError(f"--t-end {args.t_end}: expected a finite time > 0 (s)")
     out = output_dir(args.out, files=("probes.csv", "summary.json", "probes.png"))
-    net, opts = load_network(args.network)
+    nf = _read(args)
+    net, opts = nf.network, nf.options
     sim = Simulation(net, opts)
     sim.plan(t_end=args.t_end, cycles=args.cycles)  # a run that cannot fit is refused before any file
-    columns = ["t"] + [f"{n}.{k}" for n in sim.sample() for k in ("p", "q", "A")]
-    writer = CsvRowWriter(out / "probes.csv", columns)
+    names = list(sim.sample())
+    writer = nf.columns.writer(CsvRowWriter(out / "probes.csv", nf.columns.header(names)), names)
     show = not args.no_progress and sys.stderr.isatty()
     try:
         if show:

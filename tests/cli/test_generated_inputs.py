@@ -32,7 +32,7 @@ SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[Healt
 BAD_NUMBERS = st.sampled_from(["nan", "inf", "-inf", "-1", "-1e300", "1e300", "1e9", "abc", "", "0x", "1e999"])
 
 
-def refused(argv: list[str]) -> str:
+def check_refused(argv: list[str]) -> str:
     err = io.StringIO()
     t0 = time.perf_counter()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
@@ -51,7 +51,7 @@ def refused(argv: list[str]) -> str:
 @given(flag=st.sampled_from(["--t-end", "--cycles"]), value=BAD_NUMBERS)
 def test_oned_run(flag, value):
     with tempfile.TemporaryDirectory() as tmp:
-        refused(["oned", "run", str(NETWORK), "--out", tmp, flag, value, "--no-progress"])
+        check_refused(["oned", "run", str(NETWORK), "--out", tmp, flag, value, "--no-progress"])
 
 
 @SETTINGS
@@ -62,7 +62,7 @@ def test_wall_inflate(flag, value):
     argv = {"--Ri": "2e-3", "--thickness": "3e-4", "--lambda-z": "1.0", "--pressures": "0:1000:100"}
     argv[flag] = value
     with tempfile.TemporaryDirectory() as tmp:
-        refused(["wall", "inflate", "--model", "neo-hooke", "--param", "c1=1000",
+        check_refused(["wall", "inflate", "--model", "neo-hooke", "--param", "c1=1000",
                  *[x for kv in argv.items() for x in kv], "--out", f"{tmp}/c.csv"])
 
 
@@ -73,7 +73,7 @@ def test_wall_fit(flag, value):
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp) / "d.csv"
         data.write_text("p_mmHg,ri_mm\n" + "".join(f"{p},{2 + 0.05 * p}\n" for p in range(13)))
-        refused(["wall", "fit", str(data), "--model", "iso-exp", "--ri-over-h", "7", flag, value,
+        check_refused(["wall", "fit", str(data), "--model", "iso-exp", "--ri-over-h", "7", flag, value,
                  "--out", f"{tmp}/p.json"])
         assert not (Path(tmp) / "p.json").exists()
 
@@ -95,7 +95,7 @@ def test_fetal_scenario_values(field, value):
     with tempfile.TemporaryDirectory() as tmp:
         scen = Path(tmp) / "s.yaml"
         scen.write_text(yaml.safe_dump({"parameters": {field: value}}))
-        text = refused(["fetal", "run", str(scen), "--out", f"{tmp}/out", "--no-progress"])
+        text = check_refused(["fetal", "run", str(scen), "--out", f"{tmp}/out", "--no-progress"])
         assert field in text
 
 
@@ -106,7 +106,7 @@ def test_fetal_sweep_scheduler(address):
     if re.fullmatch(r"((tcp|tls)://)?[^:/]+:\d{1,5}", address) or address.startswith("-"):
         return
     with tempfile.TemporaryDirectory() as tmp:
-        refused(["fetal", "sweep", "ivc_pulsation", "--out", tmp, "--scheduler", address, "--no-progress"])
+        check_refused(["fetal", "sweep", "ivc_pulsation", "--out", tmp, "--scheduler", address, "--no-progress"])
 
 
 @SETTINGS
@@ -115,7 +115,7 @@ def test_fetal_sweep_scheduler(address):
 def test_doppler_flow(flag, value):
     argv = {"--vmax-cm-s": "60", "--diameter-mm": "1.6", "--h": "0.7"}
     argv[flag] = value
-    refused(["doppler", "flow", *[x for kv in argv.items() for x in kv]])
+    check_refused(["doppler", "flow", *[x for kv in argv.items() for x in kv]])
 
 
 @SETTINGS
@@ -126,7 +126,7 @@ def test_dv_geometry(name, value):
     if name.startswith("alpha") and value == "-2":
         return  # -2 deg is a valid angle
     with tempfile.TemporaryDirectory() as tmp:
-        text = refused(["dv", "mesh", "--case", "2", "--grid", "1", "--set", f"{name}={value}", "--out", tmp])
+        text = check_refused(["dv", "mesh", "--case", "2", "--grid", "1", "--set", f"{name}={value}", "--out", tmp])
         assert "--set" in text
 
 
@@ -136,4 +136,4 @@ def test_dv_geometry(name, value):
 def test_dv_cfd(flag, value):
     pytest.importorskip("mpi4py")
     with tempfile.TemporaryDirectory() as tmp:
-        refused(["dv", "cfd", "--case", "1", "--grid", "1", flag, value, "--out", tmp])
+        check_refused(["dv", "cfd", "--case", "1", "--grid", "1", flag, value, "--out", tmp])

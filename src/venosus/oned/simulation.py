@@ -4,7 +4,8 @@
 :mod:`venosus.oned.stepper`. It samples the probes on a uniform output grid (at most 1 ms apart) and
 hands each row to an optional writer as it goes, so a run that stops on an error keeps what it had
 computed. A run is either to ``t_end`` or for ``cycles`` periods; periodic runs report the
-cycle-to-cycle change of probe pressure and stop early once it is below ``tolerance``.
+cycle-to-cycle change of probe pressure and stop early once it is below ``tolerance``. With a field
+sink, the whole state is also sampled every ``field_interval`` (:mod:`venosus.oned.fields`).
 """
 
 from __future__ import annotations
@@ -15,17 +16,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from venosus.errors import ConvergenceError, InputError, StabilityError
-from venosus.oned import status, stepper
+from venosus.errors import InputError, StabilityError
+from venosus.oned import fields as field_output
+from venosus.oned import run_plan, status, stepper, stops
 from venosus.oned.assembly import assemble
-from venosus.oned.junctions import JUNCTION_MAXIT, JUNCTION_TOL
 from venosus.oned.kernels import area_from_pressure, cfl_rate, update_pressure
 from venosus.oned.network import Network, SolverOptions
-
-#: bounds on one run (a choice): output rows held in memory (5e6 rows x 3 values per probe), and node
-#: updates (2e11: about two hours on one core at 30 M node updates/s, README "Speed")
-MAX_OUTPUT_ROWS = 5_000_000
-MAX_NODE_UPDATES = 2e11
+from venosus.oned.run_plan import MAX_NODE_UPDATES, MAX_OUTPUT_ROWS  # noqa: F401  (the bounds, here before)
 
 
 @dataclass
@@ -94,49 +91,23 @@ class Simulation:
             out[probe.name] = (self.a.off[v] + j, x - j)
         return out
 
-    def plan(self, t_end: float | None = None, cycles: int | None = None):
+    def plan(self, t_end: float | None = None, cycles: int | None = None, field_interval: float | None = None):
         """``(t_end, cycles, period, n_cycle, n_out)`` of a run (see :meth:`run`), its size checked
-        (:meth:`check_work`) before anything runs."""
-        o = self.options
-        cycles = cycles if cycles is not None else (o.cycles if t_end is None else None)
-        t_end = t_end if t_end is not None else (o.t_end if cycles is None else None)
-        period = o.period or self.signal_period()
-        t0 = self.t
-        if cycles is not None:
-            if period is None:
-                raise InputError(f"{self.net.source}: solver.period: a periodic run needs the period "
-                                 f"(give solver.period, or use a periodic inflow table)")
-            t_end = t0 + cycles * period
-            n_cycle = max(1, round(period / o.output_interval))
-            n_out = cycles * n_cycle
-        elif t_end is None:
-            raise InputError(f"{self.net.source}: solver: give t_end or cycles")
-        elif not math.isfinite(t_end):
-            raise InputError(f"{self.net.source}: t_end = {t_end!r} s: expected a finite time")
-        elif not t_end > t0:
-            raise InputError(f"{self.net.source}: t_end = {t_end:g} s is not after the current time "
-                             f"{t0:g} s (t_end is absolute; cycles count from now)")
-        else:
-            n_cycle = None
-            n_out = max(10, math.ceil((t_end - t0) / o.output_interval - 1e-9))
-        self.check_work(t_end - t0, n_out)
-        return t_end, cycles, period, n_cycle, n_out
+        (:meth:`check_work`, with whole fields every ``field_interval`` s if given) before anything runs."""
+        return run_plan.plan(self, t_end, cycles, field_interval)
 
-    def check_work(self, span: float, n_out: int) -> None:
-        """Refuse a run whose output rows or node updates cannot fit (estimated from the initial CFL step)."""
+    def check_work(self, span: float, n_out: int, field_times: int = 0, field_interval: float | None = None) -> None:
+        """Refuse a run whose output rows, field data or node updates cannot fit (:func:`run_plan.check_work`)."""
+        run_plan.check_work(self, span, n_out, field_times, field_interval)
+
+    def step_estimate(self) -> float:
+        """The next time step (s): the fixed ``dt``, or the CFL step of the current state."""
         a, o = self.a, self.options
-        if n_out > MAX_OUTPUT_ROWS:
-            raise InputError(f"{self.net.source}: {span:.4g} s of simulated time at output_interval "
-                             f"{o.output_interval:g} s is {n_out:.3g} output rows; at most {MAX_OUTPUT_ROWS:.0e} "
-                             f"(shorten t_end / cycles)")
+        if o.dt:
+            return float(o.dt)
         rate = max(cfl_rate(self.A, self.q, self.dpdA, a.off[v], a.off[v + 1], a.dz[v], self.net.blood.density,
                             a.deltas[v]) for v in range(len(a.dz)))
-        dt = o.dt or (o.cfl / rate if rate > 0 else float("inf"))
-        work = span / dt * self.nodes
-        if work > MAX_NODE_UPDATES:
-            raise InputError(f"{self.net.source}: {span:.4g} s of simulated time is about {span / dt:.3g} steps "
-                             f"of {self.nodes} nodes ({work:.2g} node updates, the initial CFL step {dt:.3g} s); "
-                             f"at most {MAX_NODE_UPDATES:.0e} (hours on one core: shorten t_end / cycles)")
+        return o.cfl / rate if rate > 0 else float("inf")
 
     @property
     def nodes(self) -> int:
@@ -164,78 +135,52 @@ class Simulation:
 
     # -- time stepping -------------------------------------------------------------------------------
     def advance(self, t_stop: float = math.inf, max_steps: int = 2 ** 62, out_t=None, out_rows=None,
-                out_k=None) -> None:
+                out_k=None, probes=None) -> None:
         """Advance until ``t >= t_stop`` or by ``max_steps`` steps, filling the probe rows whose
-        output times are passed (``out_t``, ``out_rows``, counter ``out_k``); raise on instability."""
+        output times are passed (``out_t``, ``out_rows``, counter ``out_k``); raise on instability.
+        ``probes``: ``(nodes, weights)`` to sample instead of the network's probes."""
         if self._failed:
             raise StabilityError(f"{self.net.source}: this simulation stopped on an error at t = "
                                  f"{self.t:.6g} s and its boundary states are not consistent; start a new one")
         a, o = self.a, self.options
         Ah, qh, ph, dpdAh, A1, q1 = self._scratch
+        pi, pw = probes if probes is not None else (self._pi, self._pw)
         if out_t is None:
-            out_t, out_rows, out_k = np.zeros(0), np.zeros((0, 3 * len(self._pi))), np.zeros(1, np.int64)
+            out_t, out_rows, out_k = np.zeros(0), np.zeros((0, 3 * len(pi))), np.zeros(1, np.int64)
         self.t = stepper.advance(
             a.off, a.dz, a.laws, a.par, a.tab, self.A, self.q, self.p, self.dpdA, Ah, qh, ph, dpdAh,
             A1, q1, a.bc_kind, a.bc_vessel, a.bc_side, a.bc_par, a.bc_state, a.bc_sig_kind,
             a.bc_sig_off, a.sig_data, a.bc_vol, a.j_off, a.j_vessel, a.j_side, a.j_dx, self.net.blood.density,
             a.deltas, a.frics, o.cfl, o.dt or 0.0, o.characteristic_passes, self.t, t_stop, max_steps,
-            self.status.info, self.status.fval, self._pi, self._pw, out_t, out_rows, out_k)
+            self.status.info, self.status.fval, pi, pw, out_t, out_rows, out_k)
         if self.status.code != status.OK:
             self._failed = True
             self._raise()
 
     def _raise(self) -> None:
-        s = self.status
-        code, v, node, k, t, val = s.code, s.vessel, s.node, s.junction, s.time, s.value
-        name = self.net.vessels[v].name if code in (status.NAN_OR_AREA, status.SUPERSONIC,
-                                                     status.INVERSION) else ""
-        s.clear()
-        if code == status.JUNCTION:
-            ends = ", ".join(map(str, self.net.junctions[k]))
-            raise ConvergenceError(f"junction {k} [{ends}]: Newton did not converge at t = {t:.6g} s "
-                                   f"(scaled residual {val:.3g} > {JUNCTION_TOL:g} after at most "
-                                   f"{JUNCTION_MAXIT} safeguarded iterations)", residual=val)
-        if code == status.CFL:
-            v, node = self._fastest_node()
-            raise StabilityError(f"vessel '{self.net.vessels[v].name}', node {node}: CFL number {val:.3g} > 1 "
-                                 f"at t = {t:.6g} s with the fixed time step dt = {self.options.dt:g} s: "
-                                 f"reduce solver.dt or drop it to use solver.cfl")
-        if code == status.SUPERSONIC:
-            raise StabilityError(f"vessel '{name}', node {node}: flow became supercritical "
-                                 f"(|v| >= wave speed) at t = {t:.6g} s")
-        if code == status.INVERSION:
-            raise StabilityError(f"vessel '{name}', node {node}: pressure {val:.6g} Pa at t = {t:.6g} s "
-                                 f"has no positive area under the wall law")
-        raise StabilityError(f"vessel '{name}', node {node}: non-positive area or NaN "
-                             f"(A = {val:.6g}) at t = {t:.6g} s: the run became unstable")
-
-    def _fastest_node(self) -> tuple[int, int]:
-        """(vessel, node) with the largest |lambda| / dz (Eq. 9.15a), where the CFL limit binds."""
-        a = self.a
-        best, where = -1.0, (0, 0)
-        for v in range(len(a.dz)):
-            s = slice(a.off[v], a.off[v + 1])
-            A, q, d = self.A[s], self.q[s], self.dpdA[s]
-            delta = a.deltas[v]
-            u = q / A
-            rate = (np.abs(delta * u) + np.sqrt(A * d / self.net.blood.density
-                                                + delta * (delta - 1.0) * u * u)) / a.dz[v]
-            k = int(np.argmax(rate))
-            if rate[k] > best:
-                best, where = float(rate[k]), (v, k)
-        return where
+        raise stops.stop_error(self)
 
     def run(self, t_end: float | None = None, cycles: int | None = None, writer=None,
-            progress=None) -> RunResult:
+            progress=None, fields=None, field_interval: float | None = None) -> RunResult:
         """Run to ``t_end`` or for ``cycles`` periods (defaults from the solver options).
 
         Probe rows are sampled every ``output_interval`` (an integer fraction of the period in
-        periodic runs) and handed to ``writer.row(t, values)`` as they are computed.
+        periodic runs) and handed to ``writer.row(t, values)`` as they are computed. With ``fields``
+        (e.g. a :class:`~venosus.oned.results_file.ResultsWriter`), the state at every node is handed
+        to ``fields.append(t, state)`` every ``field_interval`` s (default
+        :data:`~venosus.oned.fields.DEFAULT_FIELD_INTERVAL`, rounded to a multiple of the output
+        interval) and ``fields.flush()`` is called after each chunk of the run.
         """
         o = self.options
         t0 = self.t
-        t_end, cycles, period, n_cycle, n_out = self.plan(t_end, cycles)
+        if fields is not None and field_interval is None:
+            field_interval = field_output.DEFAULT_FIELD_INTERVAL
+        t_end, cycles, period, n_cycle, n_out = self.plan(t_end, cycles, field_interval if fields else None)
         times = np.linspace(t0, t_end, n_out + 1)
+        sampler = None
+        if fields is not None:
+            idx = field_output.field_indices(n_out, (t_end - t0) / n_out, field_interval, self.net.source)
+            sampler = field_output.FieldSampler(self, times, idx, fields)
         self.status.reset_run_statistics()
         names = list(self._probe_nodes)
         rows = np.full((n_out + 1, 3 * len(names)), np.nan)
@@ -249,6 +194,8 @@ class Simulation:
         chunk = n_cycle if n_cycle else max(1, n_out // 50)
         if writer is not None:
             writer.row(times[0], rows[0])
+        if sampler is not None:
+            sampler.start()
         last = n_out
         written = 1
         try:
@@ -256,13 +203,18 @@ class Simulation:
                 target = min(written + chunk - 1, n_out) if not n_cycle else min(
                     (written // n_cycle + 1) * n_cycle, n_out)
                 try:
-                    self.advance(times[target], out_t=times, out_rows=rows, out_k=k_next)
-                finally:  # also on a failure: every row computed before it reaches the writer
+                    if sampler is None:
+                        self.advance(times[target], out_t=times, out_rows=rows, out_k=k_next)
+                    else:
+                        sampler.advance(target, rows, k_next)
+                finally:  # also on a failure: every row computed before it reaches the writers
                     filled = int(k_next[0])
                     if writer is not None:
                         for k in range(written, filled):
                             writer.row(times[k], rows[k])
                     written = filled
+                    if fields is not None:
+                        fields.flush()
                 if progress is not None:
                     progress(min(1.0, (written - 1) / n_out))
                 while n_cycle and (done_cycles + 1) * n_cycle <= written - 1:
@@ -277,6 +229,8 @@ class Simulation:
                             break
                 if converged:
                     break
+            if sampler is not None:
+                sampler.finish()
         finally:
             if writer is not None:
                 writer.flush()
@@ -303,6 +257,10 @@ class Simulation:
             "cycle_change_Pa": changes, "converged": converged,
             "junction_newton_max_iterations": self.status.junction_iterations_max,
             "junction_residual_max": self.status.junction_residual_max,
+            "field_times": sampler.written if sampler else None,
+            "field_interval_s": sampler.interval if sampler else None,
+            "field_times_missed": sampler.missed if sampler else None,
+            "probe_rows_missed": sampler.rows_missed if sampler else None,
         }
         return res
 

@@ -5,9 +5,9 @@ measurements; the computation and its default uncertainties are :mod:`venosus.cl
 from __future__ import annotations
 
 import json
-import math
 import sys
 
+from venosus.io.results import plain
 from venosus.clinical.doppler import DEFAULT_DIAMETER_SD_MM, DEFAULT_H_SD, DopplerInputs, flow
 
 def register(sub) -> None:
@@ -50,16 +50,10 @@ def compute_flow(args) -> dict:
                               period_s=args.period_s, monte_carlo=args.monte_carlo, seed=args.seed))
 
 
-def _finite(x):
-    if isinstance(x, dict):
-        return {k: _finite(v) for k, v in x.items()}
-    return None if isinstance(x, float) and not math.isfinite(x) else x
-
-
 def flow_command(args) -> int:
     res = compute_flow(args)
     if args.json:  # strict JSON: a value that is not finite is null, never NaN or Infinity
-        print(json.dumps(_finite(res), allow_nan=False))
+        print(json.dumps(plain(res), allow_nan=False))
         return 0
     from rich.console import Console
     from rich.table import Table

@@ -41,11 +41,12 @@ class CsvRowWriter:
         self._fh.close()
 
 
-def _plain(x):
+def plain(x):
+    """``x`` with numpy numbers as plain Python numbers and non-finite floats as None (strict JSON)."""
     if isinstance(x, dict):
-        return {str(k): _plain(v) for k, v in x.items()}
+        return {str(k): plain(v) for k, v in x.items()}
     if isinstance(x, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in x]
+        return [plain(v) for v in x]
     if isinstance(x, (np.integer,)):
         return int(x)
     if isinstance(x, (float, np.floating)):
@@ -56,5 +57,5 @@ def _plain(x):
 def write_json(path: Path, data: dict) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_plain(data), indent=2) + "\n")
+    path.write_text(json.dumps(plain(data), indent=2) + "\n")
     return path

@@ -24,6 +24,7 @@ main entry points by name, each imported on first use from the module that defin
 | `Simulation` | run a 1D network: `Simulation(net, options).run(t_end=..., cycles=...)` | :class:`venosus.oned.simulation.Simulation` |
 | `RunResult` | what a run returns: probe histories `t`, `probes[name]["p" / "q" / "A"]` (SI), `summary` | :class:`venosus.oned.simulation.RunResult` |
 | `SolverOptions` | time step, run length, periodic tolerance, output interval | :class:`venosus.oned.network.SolverOptions` |
+| `read_results` | open a run's `results.h5` (every vessel's p, q, A along its length at the field times, SI) | :func:`venosus.oned.results_file.read` |
 | `FetalCase` | every input of the fetal model (Tables 8.1-8.4, case 2 by default) | :class:`venosus.fetal.case.FetalCase` |
 | `load_scenario` | a case from a built-in scenario name or a scenario file | :func:`venosus.fetal.scenarios.load_scenario` |
 | `builtin_scenarios` | the names of the built-in scenarios (`venosus fetal list`) | :func:`venosus.fetal.scenarios.builtin_names` |
@@ -60,6 +61,7 @@ _ENTRY_POINTS = {
     "Simulation": ("venosus.oned.simulation", "Simulation"),
     "RunResult": ("venosus.oned.simulation", "RunResult"),
     "SolverOptions": ("venosus.oned.network", "SolverOptions"),
+    "read_results": ("venosus.oned.results_file", "read"),
     # the fetal model (chapter 8) and its report
     "FetalCase": ("venosus.fetal.case", "FetalCase"),
     "load_scenario": ("venosus.fetal.scenarios", "load_scenario"),
@@ -99,6 +101,7 @@ if TYPE_CHECKING:  # for type checkers and the API reference; never executed
     from venosus.fitting.data import InflationData, read_inflation_csv
     from venosus.oned.config import load_network
     from venosus.oned.network import SolverOptions
+    from venosus.oned.results_file import read as read_results
     from venosus.oned.simulation import RunResult, Simulation
     from venosus.report.write import write_outputs
     from venosus.threed.cfd import CFDConfig

@@ -44,6 +44,7 @@ def test_case1_grid1_one_cycle(case1):
         header = list(read_table(CSV.name)[0])
         assert set(header) <= set(on_disk)
     assert on_disk["model"] == "CFD" and on_disk["DPI_DVin"] is None
+    assert on_disk["periodicity"] is None  # one cycle: nothing to compare
     # the UV compartment delivers Q0 = 96.7 ml/min on average (Eq. 8.21); one cycle after a 0.2 s ramp
     # the UV compliance (0.3 ml/mmHg, time constant ~0.5 s with the network) has not settled: 5 %
     assert res["extra"]["Q_IUV_ml_min"] == pytest.approx(96.7, rel=0.05)
@@ -80,3 +81,26 @@ CFD_GAPS = {"h_DVin": "h_DVin 0.53 vs 0.70 +/- 0.055 (grid 1; 0.52 on grid 2): t
 def test_case1_grid1_against_the_thesis_cfd_row(case1, key):
     row = next(r for r in read_table(CSV.name) if r["case"] == "1" and r["model"] == "CFD")
     assert case1[0][key] == pytest.approx(float(row[key]), abs=THESIS_CFD_TOLERANCE[key])
+
+
+@pytest.fixture(scope="module")
+def case2_three_cycles(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cfd-case2")
+    lines = []
+    cfg = cfd.CFDConfig(case=2, grid=1, cycles=3, fields_every=0)  # the default run of `venosus dv cfd`
+    return cfd.run(MPI.COMM_WORLD, cfg, out, log=lines.append), out, lines
+
+
+def test_case2_grid1_three_cycles_deliver_q0_periodically(case2_three_cycles):
+    """The initialisation (threed/ends.py: constant parts ramped, the IVC pressure to its cycle mean, the
+    pulsation started from there) leaves the UV compartment delivering Q0 = 96.7 ml/min (Eq. 8.21) over
+    the third cycle to 0.5 %: its compliance (0.3 ml/mmHg) turns a pressure drift of 0.012 mmHg per
+    cycle into 0.5 % of Q0, which the old ramp into the pulsation missed by 3.2 % (99.8 ml/min)."""
+    res, out, lines = case2_three_cycles
+    assert abs(res["Q_IUV_mean_ml_min"] - 96.7) / 96.7 < 0.005, res["Q_IUV_mean_ml_min"]
+    assert res["Q_IUV_vs_Q0_relative"] == pytest.approx((res["Q_IUV_mean_ml_min"] - 96.7) / 96.7)
+    assert res["Q_IUV_mean_ml_min"] == pytest.approx(res["extra"]["Q_IUV_ml_min"], rel=1e-12)
+    per = json.loads((out / "summary.json").read_text())["periodicity"]
+    assert per["cycles"] == [2, 3] and set(per["relative_change"]) == {"Q_IUV", "Q_DV", "Q_LPV", "h_DVin"}
+    assert per["max_abs_relative_change"] < 0.005
+    assert any(line.startswith("mean Q_IUV") and "cycle 2 -> 3" in line for line in lines)

@@ -7,6 +7,7 @@ import pytest
 
 from tests.fetal.circuit_estimate import bramwell_hill
 from venosus import lumped
+from venosus.errors import InputError
 from venosus.lumped import presets
 from venosus.lumped import forcing
 from venosus.threed import ends, report
@@ -25,7 +26,7 @@ def test_3d_ivc_forcing_is_the_1d_forcing_with_the_scenario_options(tmp_path):
     cfg = ends.EndsConfig(PA_IVC_mmHg=2.0, t_ramp=0.2, ivc_waveform=str(table), A_wave_extra_mmHg=1.5)
     e = ends.bifurcation_ends(cfg, radii, areas)
     one_d = FetalCase(PA_IVC_mmHg=2.0, ivc_waveform=str(table), A_wave_extra_mmHg=1.5).ivc_forcing()
-    for t in (0.0, 0.05, 0.1075, 0.3, 0.42):
+    for t in (0.05, 0.1075, 0.3, 0.42):  # t_blend 0: the pulsation is on from the first step after the ramp
         assert e["DV"].forcing(0.2 + t) == pytest.approx(float(one_d(t)), rel=1e-12)
     # hand value: t/T = 0.125 lies halfway between the nodes 0 and 0.25 (PW 0 and 1, A-wave shape
     # a(0) and a(0.25)) -> P0 + PA/2 + extra (a(0) + a(0.25))/2
@@ -33,7 +34,13 @@ def test_3d_ivc_forcing_is_the_1d_forcing_with_the_scenario_options(tmp_path):
 
     want = (1.4 + 2.0 * 0.5 + 1.5 * 0.5 * float(a_wave(0.0) + a_wave(0.25))) * MMHG
     assert e["DV"].forcing(0.2 + 0.125 * 0.43) == pytest.approx(want, rel=1e-9)
-    assert e["DV"].forcing(0.1) == pytest.approx(0.5 * float(one_d(-0.1)), rel=1e-12)  # ramped
+    # during the ramp: the cycle mean, ramped. The four equally spaced nodes of the table, linearly
+    # interpolated and periodic: the mean is the nodes' mean, PW (0 + 1 + 0.5 + 0.25) / 4 = 0.4375,
+    # and the A-wave term likewise the mean of a(s) at s = 0, 0.25, 0.5, 0.75
+    a_mean = float(np.mean([a_wave(s) for s in (0.0, 0.25, 0.5, 0.75)]))
+    mean = (1.4 + 2.0 * 0.4375 + 1.5 * a_mean) * MMHG
+    assert e["DV"].forcing(0.1) == pytest.approx(0.5 * mean, rel=1e-12)  # ramp(t_ramp / 2) = 1/2
+    assert e["DV"].forcing(0.2) == pytest.approx(mean, rel=1e-12)
 
 
 @pytest.mark.parametrize("block, state", [
@@ -91,3 +98,118 @@ def test_instants_of_a_double_humped_trace():
     assert inst["t2"] / 0.43 == pytest.approx(0.3, abs=0.02)   # S peak
     assert inst["t4"] / 0.43 == pytest.approx(0.62, abs=0.02)  # D peak
     assert 0.3 < inst["t3"] / 0.43 < 0.62                      # ES nadir between
+
+
+RADII = {"IUV": 3.05e-3, "LPV": 1.75e-3, "DV": 1.3e-3}
+AREAS = {k: np.pi * r**2 for k, r in RADII.items()}
+
+
+def builtin_pw_mean():
+    """Cycle mean of the built-in PW by hand from its definition (lumped/forcing.py): PW = (w - w_min) /
+    (w_max - w_min), w a sum of periodic Gaussians h exp(-d^2 / 2 wd^2), each of mean wd sqrt(2 pi) over
+    the unit period (the tails past +-0.5 are below 1e-9 for wd <= 0.085); the extremes are those of the
+    200 table phases, where the table is normalised."""
+    feats = ((-0.40, 0.30, 0.085), (0.12, 0.50, 0.045), (-0.22, 0.66, 0.065), (0.70, 0.93, 0.055))
+    s = np.arange(200) / 200
+    w = sum(h * np.exp(-0.5 * (((s - s0 + 0.5) % 1.0 - 0.5) / wd) ** 2) for h, s0, wd in feats)
+    w_mean = np.sqrt(2 * np.pi) * sum(h * wd for h, _, wd in feats)
+    return (w_mean - w.min()) / (w.max() - w.min())
+
+
+def test_ivc_forcing_ramps_to_the_cycle_mean_then_pulsates_in_cycle_phase():
+    """Gamma_DV: ramp(t) * mean of P0W during the ramp, P0W(t - t_ramp) after it (Eq. 8.22, case 2)."""
+    e = ends.bifurcation_ends(ends.EndsConfig(PA_IVC_mmHg=3.0, t_ramp=0.2, t_blend=0.0), RADII, AREAS)
+    pw_mean = builtin_pw_mean()
+    assert pw_mean == pytest.approx(0.3536, abs=1e-4)  # the built-in PW spends most of the cycle low
+    mean = (1.4 + 3.0 * pw_mean) * MMHG  # P0_IVC 1.4 mmHg, PA 3 mmHg (Table 8.4 case 2)
+    # the smooth ramp (1 - cos(pi t / t_ramp)) / 2 by hand
+    for t, r in ((0.0, 0.0), (0.05, (1 - np.sqrt(0.5)) / 2), (0.1, 0.5), (0.15, (1 + np.sqrt(0.5)) / 2),
+                 (0.2, 1.0)):
+        assert e["DV"].forcing(t) == pytest.approx(r * mean, rel=1e-5, abs=1e-9), t
+    assert ends.cycle_mean(ends.EndsConfig(PA_IVC_mmHg=3.0).ivc_forcing()) == pytest.approx(mean, rel=1e-5)
+    # the solver's time is a sum of steps: 40 x 5 ms is 0.2 + 1e-16 s, still the last step of the ramp
+    t_end = 0.0
+    for _ in range(40):
+        t_end += 0.005
+    assert t_end > 0.2 and e["DV"].forcing(t_end) == pytest.approx(mean, rel=1e-5)
+    # after the ramp: the 1D model's P0W in the phase of the cycles (t - t_ramp), hard switch
+    p0w = forcing.IVCForcing(1.4 * MMHG, 3.0 * MMHG, 0.43)
+    for tau in (0.005, 0.1, 0.2, 0.3, 0.425, 0.43 + 0.1):
+        assert e["DV"].forcing(0.2 + tau) == pytest.approx(float(p0w(tau)), rel=1e-12), tau
+    # the pulsation starts at PW(0) = 0.646, well above the mean: the jump the cycle-mean ramp leaves
+    assert float(p0w(0.0)) / MMHG - mean / MMHG == pytest.approx(3.0 * (0.646073 - pw_mean), abs=1e-3)
+
+
+def test_ivc_pulsation_blend():
+    """With t_blend, the pulsating part P0W - mean is weighted by the smooth ramp over t_blend."""
+    e = ends.bifurcation_ends(ends.EndsConfig(PA_IVC_mmHg=3.0, t_ramp=0.2, t_blend=0.1), RADII, AREAS)
+    p0w = forcing.IVCForcing(1.4 * MMHG, 3.0 * MMHG, 0.43)
+    mean = (1.4 + 3.0 * builtin_pw_mean()) * MMHG
+    assert e["DV"].forcing(0.2) == pytest.approx(mean, rel=1e-5)
+    want = mean + 0.5 * (float(p0w(0.05)) - mean)  # half way through the blend: weight 1/2
+    assert e["DV"].forcing(0.25) == pytest.approx(want, rel=1e-5)
+    for tau in (0.1, 0.2, 0.33):
+        assert e["DV"].forcing(0.2 + tau) == pytest.approx(float(p0w(tau)), rel=1e-12)
+    with pytest.raises(InputError, match="t_blend"):
+        ends.EndsConfig(t_blend=-0.1)
+
+
+def test_uv_and_her_forcings_ramp_their_constants():
+    """Gamma_IUV: ramp(t) Q0 (Eq. 8.21, 96.7 ml/min); Gamma_LPV: ramp(t) P0,HeR (4.3 mmHg), then constant."""
+    e = ends.bifurcation_ends(ends.EndsConfig(PA_IVC_mmHg=3.0, t_ramp=0.2), RADII, AREAS)
+    q0 = 96.7e-6 / 60.0            # m^3/s
+    p_her = 4.3 * 133.322387415    # Pa
+    for t, r in ((0.0, 0.0), (0.05, (1 - np.sqrt(0.5)) / 2), (0.1, 0.5), (0.2, 1.0), (0.3, 1.0), (1.5, 1.0)):
+        assert e["IUV"].forcing(t) == pytest.approx(r * q0, rel=1e-12, abs=1e-15), t
+        assert e["LPV"].forcing(t) == pytest.approx(r * p_her, rel=1e-12, abs=1e-9), t
+    # no ramp: everything on at once, the pulsation from t = 0
+    e0 = ends.bifurcation_ends(ends.EndsConfig(PA_IVC_mmHg=3.0, t_ramp=0.0), RADII, AREAS)
+    assert e0["IUV"].forcing(0.01) == pytest.approx(q0) and e0["LPV"].block.C == pytest.approx(3.0 * ML_PER_MMHG)
+    p0w = forcing.IVCForcing(1.4 * MMHG, 3.0 * MMHG, 0.43)
+    assert e0["DV"].forcing(0.1) == pytest.approx(float(p0w(0.1)), rel=1e-12)
+
+
+def synthetic_history(cycles, n_ramp=40, n_cycle=86, dt=0.005):
+    """Face flows with a known linear drift under a pulsation: Q(t) = m + s t + a sin(2 pi t / T), whose
+    mean over [t0, t0 + T] is m + s (t0 + T / 2) exactly; the DV-inlet sections carry the DV flow at a
+    constant area and a pulsating Vmax of constant mean, so h_DVin changes like their mean flow."""
+    T = n_cycle * dt
+    t = dt * np.arange(1, n_ramp + cycles * n_cycle + 1)
+    wave = np.sin(2 * np.pi * t / T)
+    drift = {"IUV": (-96.0, -2.0), "DV": (40.0, 1.5), "LPV": (56.0, 0.5)}  # (m ml/min, s ml/min/s)
+    hist = {"t_s": list(t)}
+    for k, (m, s) in drift.items():
+        hist[f"Q_{k}_ml_min"] = list(m + s * t + 3.0 * wave)
+    for name in report.DVIN:
+        hist[f"{name}_Q"] = list((40.0 + 1.5 * t + 3.0 * wave) * ML_PER_MIN)
+        hist[f"{name}_A"] = [2.0e-6] * len(t)
+        hist[f"{name}_Vmax"] = list(0.5 + 0.1 * wave)
+    return hist, n_ramp + (cycles - 1) * n_cycle, n_cycle, T, drift
+
+
+def test_periodicity_of_a_synthetic_history():
+    hist, last_start, n_cycle, T, drift = synthetic_history(3)
+    per = report.periodicity(hist, last_start, n_cycle, 3)
+    t_prev, t_last = 0.2 + T, 0.2 + 2 * T   # cycle starts: t_ramp + (cycles - 2) T and + (cycles - 1) T
+    for k, (m, s) in drift.items():
+        sign = -1 if k == "IUV" else 1   # the record counts the IUV flow into the domain
+        last, prev = sign * (m + s * (t_last + T / 2)), sign * (m + s * (t_prev + T / 2))
+        assert per["relative_change"][f"Q_{k}"] == pytest.approx((last - prev) / abs(last), abs=1e-6), k
+        assert per["last"][f"Q_{k}"] == pytest.approx(last, rel=1e-6)
+    # h = Q / (Vmax A) with constant mean Vmax and A: h changes as the DV flow, (s T) / last
+    q_last, q_prev = 40.0 + 1.5 * (t_last + T / 2), 40.0 + 1.5 * (t_prev + T / 2)
+    assert per["relative_change"]["h_DVin"] == pytest.approx((q_last - q_prev) / q_last, abs=1e-6)
+    assert per["last"]["h_DVin"] == pytest.approx(q_last * ML_PER_MIN / (0.5 * 2.0e-6), rel=1e-6)
+    assert per["cycles"] == [2, 3]
+    assert per["max_abs_relative_change"] == pytest.approx(1.5 * T / q_last, abs=1e-6)  # the DV flow's
+    conv = report.convergence(hist, last_start, n_cycle, 3, 96.7)
+    q_iuv = 96.0 + 2.0 * (t_last + T / 2)   # counted into the domain
+    assert conv["Q_IUV_mean_ml_min"] == pytest.approx(q_iuv, rel=1e-6)
+    assert conv["Q_IUV_vs_Q0_relative"] == pytest.approx((q_iuv - 96.7) / 96.7, rel=1e-5)
+    assert "cycle 2 -> 3" in report.convergence_line(conv)
+    # one cycle: no periodicity, the mean flow still reported
+    hist1, last_start1, _, _, _ = synthetic_history(1)
+    conv1 = report.convergence(hist1, last_start1, n_cycle, 1, 96.7)
+    assert conv1["periodicity"] is None and conv1["Q_IUV_mean_ml_min"] == pytest.approx(96.0 + 2.0 * (0.2 + T / 2),
+                                                                                        rel=1e-6)
+    assert "one cycle only" in report.convergence_line(conv1)

@@ -2,14 +2,16 @@
 
 ``run(comm, config, out)`` meshes the Table 8.4 case, couples :class:`~venosus.threed.fluid.NavierStokes`
 to the UV compartment / HeR / IVC blocks of :mod:`venosus.threed.ends` (implicitly, every nonlinear
-iteration), ramps the boundary values from zero over ``t_ramp`` and then runs ``cycles`` cardiac
-cycles of 0.43 s with 5 ms steps. The isthmus is first calibrated so that the sample volume's mean
-diameter is ``D_DVin`` (:func:`venosus.threed.mesh.calibrated`) unless ``geometry`` sets
-``D_isthmus``. Every step the face flows and pressures and the section quantities
-(:mod:`venosus.threed.post`) are recorded (:class:`venosus.threed.history.History`); the last cycle
-is reduced by :mod:`venosus.threed.report` to ``summary.json`` (Table 8.4 column names), figures and
-history CSV. XDMF fields (velocity and
-pressure on the P2 geometry) are written every ``fields_every`` steps of the last cycle. A step whose
+iteration), ramps the constant boundary values from zero over ``t_ramp`` (the IVC pressure to its
+cycle mean, :mod:`venosus.threed.ends`) and then runs ``cycles`` cardiac cycles of 0.43 s with 5 ms
+steps. The isthmus is first calibrated so that the sample volume's mean diameter is ``D_DVin``
+(:func:`venosus.threed.mesh.calibrated`) unless ``geometry`` sets ``D_isthmus``. Every step the face
+flows and pressures and the section quantities (:mod:`venosus.threed.post`) are recorded
+(:class:`venosus.threed.history.History`); the last cycle is reduced by :mod:`venosus.threed.report`
+to ``summary.json`` (Table 8.4 column names), figures and history CSV, with the periodicity of the
+last two cycles and the mean IUV inflow against Q0 (:func:`venosus.threed.report.convergence`, also
+logged). XDMF fields (velocity and pressure on the P2 geometry) are written every ``fields_every``
+steps of the last cycle. A step whose
 nonlinear iteration fails is retried once as two half steps (counted in ``timing.halved_steps``);
 a second failure raises :class:`~venosus.errors.ConvergenceError`.
 
@@ -211,13 +213,6 @@ def _announce(comm, cfg: CFDConfig, model: _Model, sched: _Schedule, t_setup: fl
     comm.barrier()
 
 
-def _log_step(log, n: int, n_total: int, ns, it: int, step_s: float, hist: History) -> None:
-    if n % LOG_EVERY == 0 or n >= n_total - LOG_LAST:
-        log(f"step {n + 1}/{n_total} t = {ns.t:.3f} s: {it} it, {ns.linear_iterations} lin. it, "
-            f"{step_s:.2f} s; Q_IUV {-hist.last('Q_IUV_ml_min'):.1f} Q_DV {hist.last('Q_DV_ml_min'):.1f} "
-            f"Q_LPV {hist.last('Q_LPV_ml_min'):.1f} ml/min; P_IUV {hist.last('P_IUV_mmHg'):.2f} mmHg")
-
-
 def _timing(comm, t_setup: float, t_run: float, sched: _Schedule, hist: History, model: _Model,
             halved_steps: int) -> dict:
     """Wall times per step and cycle (all steps, and after the ramp), iteration and solver counts."""
@@ -243,6 +238,8 @@ def _summary(cfg: CFDConfig, model: _Model, hist: History, sched: _Schedule, tim
                     "dt_s": cfg.dt, "solver": cfg.solver, "notch_radius_mm": geom.notch_radius,
                     "D_isthmus_mm": geom.isthmus_diameter, "isthmus_calibration": model.calibration,
                     "timing": timing, "config": asdict(cfg)})
+    summary.update(report.convergence(hist.columns, sched.last_start, sched.n_cycle, cfg.cycles,
+                                      model.ecfg.Q0_ml_min))
     return summary
 
 
@@ -262,6 +259,7 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     import mpi4py  # noqa: F401  (before dolfinx, which the modules below import)
 
     from venosus.threed import ends as ends_mod
+    from venosus.threed import report
 
     t_wall0 = time.perf_counter()
     model = _setup(comm, cfg)
@@ -283,8 +281,8 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
         if n >= sched.last_start - 1:  # the last cycle and its start point
             hist.record_profiles(ns, model.samplers)
             fields.write(n - sched.last_start, ns)
-        if comm.rank == 0:
-            _log_step(log, n, sched.n_total, ns, it, hist.last("step_s"), hist)
+        if comm.rank == 0 and (n % LOG_EVERY == 0 or n >= sched.n_total - LOG_LAST):
+            log(hist.progress(n, sched.n_total, ns))
     fields.close()
     t_run = time.perf_counter() - t_wall0 - t_setup
 
@@ -294,4 +292,5 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     summary = _summary(cfg, model, hist, sched, timing)
     if comm.rank == 0:
         _write_outputs(out, model, hist, sched, summary)
+        log(report.convergence_line(summary))
     return summary

@@ -19,15 +19,36 @@ assumptions (the thesis took c(P) from a static analysis of its own solid, Fig. 
 tabulated once on 0.25-20 mmHg and interpolated (held constant outside). A constant wave speed can
 be given instead (``wave_speed_m_s``).
 
-Initialisation (Sec. 8.2.2: "ramping up boundary values" from zero load). All boundary values are
-ramped smoothly from zero over ``t_ramp``; the IVC pulsation runs with phase ``t - t_ramp`` so that
-the cardiac cycles start after the ramp. Starting the compliances empty would not reach the
+Initialisation (Sec. 8.2.2: "ramping up boundary values" from zero load). The constant parts of the
+boundary values are ramped smoothly from zero over ``t_ramp`` (:func:`venosus.lumped.forcing.ramp`):
+the placental inflow Q0, the HeR reservoir P0,HeR and the IVC reservoir at the *cycle mean* of P0W(t)
+(Eq. 8.22, :func:`cycle_mean` of the :class:`~venosus.lumped.forcing.IVCForcing`; with the built-in
+PW, P0 + 0.354 PA, 2.46 mmHg for case 2). Starting the compliances empty would not reach the
 physiological state in three cycles: the HeR compliance (3 ml/mmHg) and the UV compliance must be
 filled through the model's small resistances, a time scale of seconds (measured: the IUV pressure
 was still 2.6 mmHg and the LPV flow reversed 0.48 s after the start). So during the ramp every
 compliance is scaled by :data:`RAMP_COMPLIANCE_FACTOR`, which makes the blocks quasi-static (the UV
 compartment delivers its inflow, the Windkessels act as R1 + R2); their states then carry the
-steady values into the cycles, where the Table 8.3 compliances apply (:func:`release`).
+steady cycle-mean values into the cycles, where the Table 8.3 compliances apply (:func:`release`). At
+``t_ramp`` the pulsation P0W - mean starts from that state, in the phase ``t - t_ramp`` of the
+cardiac cycles (:class:`IVCReservoir`), at once (``t_blend = 0``).
+
+Measured (``venosus dv cfd --case 2 --grid 1``, 3 cycles, mean IUV inflow of cycles 1 / 2 / 3 against
+Q0 = 96.7 ml/min; docs/threed.md):
+
+* the earlier initialisation ramped into the pulsation, ``ramp(t) P0W(t - t_ramp)``, and ended the
+  ramp at PW(0) = 0.646 instead of the mean 0.354: compliances about 0.9 mmHg high, 103.16 / 101.13 /
+  99.81 ml/min (+3.2 % in cycle 3, changing by -1.3 % from cycle 2);
+* the cycle-mean ramp with the hard switch: 97.55 / 96.89 / 96.83 ml/min (+0.14 %; change from
+  cycle 2 at most 0.07 %, Q_LPV);
+* the pulsating part blended in over 0.1 s (``t_blend``): 97.64 / 96.86 / 96.81 ml/min (+0.12 %).
+  The first cycle's excess is the same with and without the blend: it is the settling of the slow
+  UV and HeR compliances into the pulsating state (whose mean differs slightly from the steady state
+  at the mean forcing), not a transient of the switch, so the switch stays hard. A lumped model of
+  the same ends joined by resistances gives the same picture (+3.3 % / +0.04 % / +0.02 % in cycle 3).
+* The switch must not come a step early: the solver's time after 40 steps of 5 ms is 0.2 + 1e-16 s,
+  and starting the pulsation at that last ramp step (compliances still quasi-static) charged them to
+  PW(0) again (+1.65 % in cycle 3); hence :data:`TIME_TOLERANCE_S`.
 """
 
 from __future__ import annotations
@@ -51,18 +72,23 @@ FACE_WALL = {"IUV": ("LPV_IUV", INPUTS.DH_IUV), "LPV": ("LPV_IUV", INPUTS.DH_LPV
 P_TABLE_MMHG = np.linspace(0.25, 20.0, 80)
 #: compliance scale during the ramp (a choice: makes the blocks quasi-static; see the docstring)
 RAMP_COMPLIANCE_FACTOR = 1e-3
+#: times within this of the end of the ramp count as the ramp (a choice: far above the rounding of the
+#: summed time steps, ~1e-16 s per step, which put t = 40 x 5 ms at 0.2 + 1e-16 s; far below a step)
+TIME_TOLERANCE_S = 1e-9
 
 
 @dataclass(frozen=True)
 class EndsConfig:
-    PA_IVC_mmHg: float = 3.0
+    PA_IVC_mmHg: float = 3.0             # IVC pulsation amplitude (thesis: Table 8.4 case 2; cfd sets the case's)
     Q0_ml_min: float = INPUTS.Q0_ml_min
     P0_IVC_mmHg: float = INPUTS.P0_IVC_mmHg
     P0_HeR_mmHg: float = INPUTS.P0_HeR_mmHg
     A_wave_extra_mmHg: float = 0.0       # raised end-diastolic pressure: extra A-wave height
     ivc_waveform: str = ""               # CSV table t_over_T,PW replacing the built-in PW (Eq. 8.22)
     period: float = INPUTS.period_s
-    t_ramp: float = 0.2
+    t_ramp: float = 0.2                  # s, initialisation (a choice; the thesis gives no length)
+    t_blend: float = 0.0                 # s, blend of the IVC pulsation after the ramp (a choice: 0, a hard
+                                         # switch; a blend measured no better, see the docstring)
     wave_speed_m_s: float | None = None  # None: tube model of the Table 8.2 materials
     rho: float = INPUTS.density_kg_m3
 
@@ -74,8 +100,39 @@ class EndsConfig:
     def __post_init__(self):
         if self.wave_speed_m_s is not None and not self.wave_speed_m_s > 0:
             raise InputError(f"wave speed {self.wave_speed_m_s!r} m/s: expected > 0")
-        if not self.period > 0 or self.t_ramp < 0:
-            raise InputError("period must be > 0 and t_ramp >= 0")
+        if not self.period > 0 or self.t_ramp < 0 or self.t_blend < 0:
+            raise InputError("period must be > 0, t_ramp >= 0 and t_blend >= 0")
+
+
+def cycle_mean(forcing: IVCForcing) -> float:
+    """Cycle mean of ``forcing`` (Pa): the exact mean of its periodic linear interpolation, i.e. the
+    trapezoidal rule over its samples closed by the first one at ``t = period``."""
+    ts, p = forcing.samples()
+    t, y = np.append(ts, forcing.period), np.append(p, p[0])
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)) / forcing.period)
+
+
+class IVCReservoir:
+    """``P0W`` at the DV face during and after the initialisation (SI, callable in t):
+
+    ``ramp(t) Pbar + w(t - t_ramp) (P0W(t - t_ramp) - Pbar)`` with ``Pbar`` the :func:`cycle_mean` of
+    Eq. 8.22 and ``w`` 0 up to the end of the ramp, then :func:`ramp` over ``t_blend`` (1 at once for
+    ``t_blend = 0``): the constant part ramps with the other boundary values, the pulsation starts
+    from the cycle-mean state in the phase of the cardiac cycles (t - t_ramp)."""
+
+    def __init__(self, p0w: IVCForcing, t_ramp: float, t_blend: float):
+        self.p0w, self.t_ramp, self.t_blend = p0w, t_ramp, t_blend
+        self.mean = cycle_mean(p0w)
+
+    def weight(self, t: float) -> float:
+        """The weight of the pulsating part at ``t``."""
+        tau = t - self.t_ramp
+        return 0.0 if tau <= TIME_TOLERANCE_S else float(ramp(tau, self.t_blend))
+
+    def __call__(self, t: float) -> float:
+        w = self.weight(t)
+        pulse = w * (float(self.p0w(t - self.t_ramp)) - self.mean) if w > 0 else 0.0
+        return float(ramp(t, self.t_ramp)) * self.mean + pulse
 
 
 def wave_speed_table(face: str, radius_m: float) -> np.ndarray:
@@ -121,10 +178,7 @@ def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str
     her = presets.her_windkessel(z0["LPV"], cfg.P0_HeR_mmHg * mm)
     ivc_wk = presets.ivc_windkessel(z0["DV"], cfg.P0_IVC_mmHg * mm)
     q0, p_her = uv.Q0, her.p_out
-    p0w = cfg.ivc_forcing()
-
-    def p_ivc(t):
-        return ramped(t) * float(p0w(t - cfg.t_ramp))
+    p_ivc = IVCReservoir(cfg.ivc_forcing(), cfg.t_ramp, cfg.t_blend)
 
     ends = {
         "IUV": LumpedEnd(uv, lumped.UVCompartmentState(p=0.0, q=0.0, zc=z0["IUV"], q0=0.0),

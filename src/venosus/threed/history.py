@@ -61,3 +61,10 @@ class History:
 
     def last(self, key: str) -> float:
         return self.columns[key][-1]
+
+    def progress(self, n: int, n_total: int, ns) -> str:
+        """The progress line after step ``n`` (0-based) of ``n_total``."""
+        last = self.last
+        return (f"step {n + 1}/{n_total} t = {ns.t:.3f} s: {last('iterations')} it, {ns.linear_iterations} lin. "
+                f"it, {last('step_s'):.2f} s; Q_IUV {-last('Q_IUV_ml_min'):.1f} Q_DV {last('Q_DV_ml_min'):.1f} "
+                f"Q_LPV {last('Q_LPV_ml_min'):.1f} ml/min; P_IUV {last('P_IUV_mmHg'):.2f} mmHg")

@@ -10,6 +10,12 @@ with the indices of :func:`venosus.clinical.sites.site_indices` (the 1D model's 
 * ``PIV_X`` = (max Vmax - min Vmax) / Vmax-bar (Eq. 8.8) with spline extrema (Sec. 8.3.4);
 * ``DPI_*`` are null: the walls are rigid.
 
+Convergence of the initialisation (:func:`convergence`): ``Q_IUV_mean_ml_min``, the last cycle's
+mean IUV inflow, and ``Q_IUV_vs_Q0_relative`` = (that - Q0) / Q0 (the UV compartment delivers Q0 on
+average once the run is periodic, Eq. 8.21); ``periodicity``, the relative change
+(last - previous) / |last| of the cycle-mean face flows Q_IUV, Q_DV, Q_LPV and of h_DVin between the
+last two cycles, each reduced exactly as the last one (null for a single cycle).
+
 Figures: ``velocity_profiles.png``, u.n over the DV sections at the instants t1-t4 of Fig. 8.8
 (from Vmax at the isthmus section DVin_0: t1 the A nadir = cycle minimum, t2 the S peak, t3 the ES
 nadir, t4 the D peak; t2 and t4 are the two largest local maxima, in cycle order after t1, t3 the
@@ -84,6 +90,50 @@ def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict
         "thesis_CFD": thesis_cfd(case),
     }
     return out
+
+
+def cycle_means(hist: dict, i0: int, i1: int | None = None) -> dict[str, float]:
+    """Mean face flows (ml/min; Q_IUV counted into the domain) and h_DVin over the rows ``i0..i1``
+    (both included, one record; ``i1`` None: to the end)."""
+    stop = None if i1 is None else i1 + 1
+    t = np.asarray(hist["t_s"][i0:stop], float)
+
+    def arr(key):
+        return np.asarray(hist[key][i0:stop], float)
+
+    out = {f"Q_{k}": sign * time_average(t, arr(f"Q_{k}_ml_min")) for k, sign in (("IUV", -1), ("DV", 1), ("LPV", 1))}
+    out["h_DVin"] = sample_volume([site_indices(t, arr(f"{s}_Q"), arr(f"{s}_A"), arr(f"{s}_Vmax")) for s in DVIN]).h
+    return out
+
+
+def periodicity(hist: dict, last_start: int, n_cycle: int, cycles: int) -> dict | None:
+    """Relative cycle-to-cycle change of :func:`cycle_means` between the last two of ``cycles`` cycles
+    of ``n_cycle`` steps (the last starts at row ``last_start``); None for fewer than two cycles."""
+    if cycles < 2:
+        return None
+    i_last = max(last_start - 1, 0)          # start point of the last cycle, as in summary()
+    i_prev = max(last_start - 1 - n_cycle, 0)  # row -1 (t = 0, not recorded) when there is no ramp
+    prev, last = cycle_means(hist, i_prev, i_last), cycle_means(hist, i_last)
+    change = {k: (last[k] - prev[k]) / abs(last[k]) for k in last}
+    return {"cycles": [cycles - 1, cycles], "relative_change": change, "previous": prev, "last": last,
+            "max_abs_relative_change": max(abs(v) for v in change.values())}
+
+
+def convergence(hist: dict, last_start: int, n_cycle: int, cycles: int, q0_ml_min: float) -> dict:
+    """``periodicity``, ``Q_IUV_mean_ml_min`` and ``Q_IUV_vs_Q0_relative`` (the module docstring)."""
+    q_iuv = cycle_means(hist, max(last_start - 1, 0))["Q_IUV"]
+    return {"periodicity": periodicity(hist, last_start, n_cycle, cycles), "Q_IUV_mean_ml_min": q_iuv,
+            "Q_IUV_vs_Q0_relative": (q_iuv - q0_ml_min) / q0_ml_min}
+
+
+def convergence_line(conv: dict) -> str:
+    """One log line of :func:`convergence`'s record."""
+    line = f"mean Q_IUV {conv['Q_IUV_mean_ml_min']:.2f} ml/min ({100 * conv['Q_IUV_vs_Q0_relative']:+.2f} % of Q0)"
+    per = conv["periodicity"]
+    if per is None:
+        return line + "; periodicity: one cycle only"
+    changes = ", ".join(f"{k} {100 * v:+.3f} %" for k, v in per["relative_change"].items())
+    return line + f"; change cycle {per['cycles'][0]} -> {per['cycles'][1]}: {changes}"
 
 
 def write_history(path, hist: dict) -> None:

@@ -148,6 +148,43 @@ def _cfd(args) -> int:
     return 0
 
 
+def _pressure_list(text: str, flag: str) -> list[float]:
+    """``A:B:STEP`` (inclusive) or ``P1,P2,...`` in mmHg."""
+    try:
+        if ":" in text:
+            a, b, step = (float(x) for x in text.split(":"))
+            if not step > 0 or b < a:
+                raise ValueError
+            n = int(round((b - a) / step))
+            return [a + k * step for k in range(n + 1)]
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise InputError(f"{flag} {text!r}: expected START:STOP:STEP or P1,P2,... in mmHg") from None
+
+
+def _wall_static(args) -> int:
+    from mpi4py import MPI
+
+    from venosus.threed import mesh, wall_static
+
+    geom = _geometry(args)
+    _grid(args)
+    p = wall_static.check_pressures(
+        _pressure_list(args.pressures_mmhg, "--pressures-mmhg") if args.pressures_mmhg
+        else wall_static.PRESSURES_MMHG, "--pressures-mmhg")
+    out = output_dir(args.out, files=("summary.json", "zc.png", "wave_speed_IUV.csv"))
+    comm = MPI.COMM_WORLD
+    geom, _ = mesh.calibrated(comm, geom)
+    res = wall_static.run(comm, geom, args.grid, p, out, log=lambda m: print(m, flush=True))
+    if comm.rank == 0:
+        for f, d in res["faces"].items():
+            print(f"Gamma_{f}: A {d['A_mm2'][0]:.3f} -> {d['A_mm2'][-1]:.3f} mm^2, c {min(d['c_m_s']):.2f}-"
+                  f"{max(d['c_m_s']):.2f} m/s over 0-{p[-1]:g} mmHg")
+        print(f"{res['newton']['load_steps']} load steps, {res['newton']['iterations_total']} Newton iterations, "
+              f"{res['seconds']:.0f} s; tables in {out}/wave_speed_*.csv (use with dv cfd --wave-speed-table {out})")
+    return 0
+
+
 def register(sub) -> None:
     p = sub.add_parser("dv", help="3D model of the IUV/DV/LPV bifurcation (thesis chapter 8)")
     dv = p.add_subparsers(dest="dv_command", metavar="SUBCOMMAND")
@@ -178,6 +215,16 @@ def register(sub) -> None:
                    help="linear solver (default: direct; see dv cfd)")
     q.add_argument("--out", default="dv_pipe", metavar="DIR", help="output folder (default: dv_pipe)")
     q.set_defaults(func=_pipe)
+
+    w = dv.add_parser("wall-static", help="static analysis of the wall solid: lumen area and Zc(P) per interface "
+                      "(Sec. 8.2.2, Fig. 8.5)")
+    case_grid(w, "Table 8.5 grid level of the wall mesh")
+    w.add_argument("--pressures-mmhg", metavar="A:B:STEP", default="",
+                   help="lumen pressures in mmHg, from 0 (START:STOP:STEP or P1,P2,...; default: 0-20 mmHg, "
+                        "finer below 4 mmHg)")
+    w.add_argument("--out", default="dv_wall_static", metavar="DIR",
+                   help="output folder (default: dv_wall_static)")
+    w.set_defaults(func=_wall_static)
 
     c = dv.add_parser("cfd", help="rigid-wall CFD of a Table 8.4 case with lumped ends (summary.json, figures, XDMF)")
     case_grid(c, "one cycle takes about 1 min on grid 1 and 7 min on grid 2 on two ranks (README, Speed)")

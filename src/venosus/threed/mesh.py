@@ -72,8 +72,10 @@ def _classify(geom: Bifurcation, surfaces: list[int]) -> dict[str, list[int]]:
 
 
 def build(geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2, wall: bool = False,
-          verbose: bool = False) -> dict:
-    """Build and mesh the gmsh model (gmsh must be initialised). Return facts about the mesh."""
+          solid_only: bool = False, verbose: bool = False) -> dict:
+    """Build and mesh the gmsh model (gmsh must be initialised). Return facts about the mesh.
+    ``solid_only`` (with ``wall``) keeps only the wall solid's physical groups, its interface tagged
+    ``SOLID_TAGS["interface"]``: the mesh of the static wall analysis (:mod:`venosus.threed.wall_static`)."""
     import gmsh
 
     from venosus.threed import cad
@@ -98,14 +100,16 @@ def build(geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2, wall
     for name in ("IUV", "DV", "LPV"):
         if len(parts[name]) != 1:
             raise InputError(f"could not identify the end face Gamma_{name} ({parts[name]})")
-        gmsh.model.addPhysicalGroup(2, parts[name], TAGS[name], name=f"Gamma_{name}")
-    gmsh.model.addPhysicalGroup(2, parts["rest"], TAGS["wall"], name="wall")
-    gmsh.model.addPhysicalGroup(3, [fluid], FLUID, name="fluid")
+        if not (solid_only and wall):
+            gmsh.model.addPhysicalGroup(2, parts[name], TAGS[name], name=f"Gamma_{name}")
+    if not (solid_only and wall):
+        gmsh.model.addPhysicalGroup(2, parts["rest"], TAGS["wall"], name="wall")
+        gmsh.model.addPhysicalGroup(3, [fluid], FLUID, name="fluid")
     if solid is not None:
         sb = [t for _, t in gmsh.model.getBoundary([(3, solid)], oriented=False)]
         sparts = _classify_solid(geom, sb, set(parts["rest"]))
         for name, tag in SOLID_TAGS.items():
-            if name == "interface":  # the same facets as the fluid "wall" group (tag 4)
+            if name == "interface" and not solid_only:  # the same facets as the fluid "wall" group (tag 4)
                 continue
             gmsh.model.addPhysicalGroup(2, sparts[name], tag, name=f"solid_{name}")
         gmsh.model.addPhysicalGroup(3, [solid], SOLID, name="wall_solid")
@@ -129,6 +133,10 @@ def build(geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2, wall
         gmsh.model.mesh.setOrder(order)
         if order == 2:
             straighten_inverted([fluid] + ([solid] if solid is not None else []))
+    if solid_only and solid is not None:
+        facts = quality(solid)
+        gmsh.model.removeEntities([(3, fluid)], recursive=False)  # DOLFINx takes every cell of the model
+        return facts
     return quality(fluid)
 
 
@@ -251,13 +259,13 @@ def calibrated(comm, geom: Bifurcation) -> tuple[Bifurcation, dict | None]:
 
 
 def bifurcation_mesh(comm, geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2,
-                     wall: bool = False):
+                     wall: bool = False, solid_only: bool = False):
     """Mesh ``geom`` on rank 0 and distribute it: returns (MeshData, facts with cells and quality)."""
     import gmsh
 
     gmsh.initialize(interruptible=False)
     try:
-        facts = build(geom, level, order=order, wall=wall) if comm.rank == 0 else None
+        facts = build(geom, level, order=order, wall=wall, solid_only=solid_only) if comm.rank == 0 else None
         facts = comm.bcast(facts, root=0)
         return to_dolfinx(comm), facts
     finally:

@@ -1,0 +1,280 @@
+"""The static hyperelastic wall solid on DOLFINx (thesis Sec. 8.2.2, Eqs. 8.12-8.13, Table 8.2).
+
+Material: the isotropic exponential energy of Eq. 8.12, ``Psi(C) = c1 (I1 - 3) + k1 / (2 k2)
+(exp[k2 (I1 - 3)^2] - 1)``, a pure UFL function of the right Cauchy-Green tensor ``C``
+(:func:`strain_energy`), with ``c1, k1, k2`` of Table 8.2 per cell region (LPV/IUV, DV).
+
+Incompressibility is exact, as in the thesis' hybrid elements (C3D20RH) and in the tube model of
+:mod:`venosus.wall.tube`: a mixed displacement-pressure formulation, ``Pi(u, p) = int Psi(C) dV -
+int p (J - 1) dV``, with P2 displacements and P1 pressures (Taylor-Hood, inf-sup stable) on the
+second-order tetrahedra of :mod:`venosus.threed.mesh`, so no penalty modulus enters the answer.
+
+Load: a uniform lumen pressure ``P`` on the inner surface as a follower load (``P J F^-T N`` on the
+reference surface). End constraints of Sec. 8.2.2 / Fig. 8.4, in each end face's local cylindrical
+frame (z along the outward normal): free radially, fixed in the angular direction, and displaced by
+``Delta L`` along z. They are imposed weakly by a penalty on the end faces, ``int beta [(u.n - dL)
+(v.n) + (u.e_theta)(v.e_theta)] dA``, with ``beta = PENALTY_FACTOR * c1_max / H`` (H the thinnest
+wall); the constraint error it leaves is measured in ``tests/threed/test_solid.py``.
+
+Solution: load stepping (``Delta L`` first, then the pressure levels), each step a Newton solve
+(PETSc SNES, line search, MUMPS) whose converged reason, iteration count and residual are checked and
+reported; a failed step is retried with halved increments up to ``max_cuts`` times, then
+:class:`~venosus.errors.ConvergenceError` is raised with the states reached so far in ``partial``.
+The quadrature degree is explicit (an automatic degree for the exponential compiles for minutes).
+DOLFINx is imported inside functions only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from venosus.errors import ConvergenceError, InputError
+
+#: penalty of the end constraints, relative to c1_max / H (a choice; its effect is measured in the tests)
+PENALTY_FACTOR = 1e6
+
+
+@dataclass(frozen=True)
+class WallMaterial:
+    """``c1, k1`` (Pa) and ``k2`` (-) of Eq. 8.12 (Table 8.2)."""
+
+    c1: float
+    k1: float
+    k2: float
+
+    @classmethod
+    def from_thesis(cls, name: str) -> WallMaterial:
+        """Table 8.2's ``"LPV_IUV"`` or ``"DV"`` row."""
+        from venosus.thesis import INPUTS
+
+        m = INPUTS.material(name)
+        return cls(m.c1_Pa, m.k1_Pa, m.k2)
+
+
+def strain_energy(C, m: WallMaterial):
+    """Eq. 8.12 as a UFL expression of the right Cauchy-Green tensor ``C``."""
+    import ufl
+
+    x = ufl.tr(C) - 3
+    return m.c1 * x + m.k1 / (2 * m.k2) * (ufl.exp(m.k2 * x ** 2) - 1)
+
+
+@dataclass(frozen=True)
+class EndFrame:
+    """An end face of the solid: facet ``tag``, ``centre`` (m) and outward unit ``normal`` of its local
+    cylindrical frame, lumen ``radius`` (m) of its inner edge, axial displacement ``dL`` (m)."""
+
+    name: str
+    tag: int
+    centre: tuple[float, float, float]
+    normal: tuple[float, float, float]
+    radius: float
+    dL: float = 0.0
+
+
+@dataclass(frozen=True)
+class SolidConfig:
+    """Numerical choices of the static solve (each a documented choice, not a thesis value)."""
+
+    quadrature_degree: int = 4     # explicit (see the module docstring)
+    rtol: float = 1e-9             # Newton: relative residual
+    atol: float = 1e-10            # Newton: absolute residual (N; the loads are 1e-3..1e-1 N)
+    max_iterations: int = 30       # Newton iterations per load step
+    max_cuts: int = 6              # halvings of a load increment before giving up
+    stretch_steps: int = 4         # increments of the end displacements
+    penalty_factor: float = PENALTY_FACTOR
+
+
+@dataclass(frozen=True)
+class NewtonReport:
+    """One converged load step: the lumen pressure (Pa), end-displacement fraction, Newton iterations
+    and the final residual norm."""
+
+    pressure: float
+    stretch: float
+    iterations: int
+    residual: float
+
+
+@dataclass
+class StaticWall:
+    """The wall solid of one mesh with its materials, inner surface and end faces.
+
+    ``materials`` maps cell tags to :class:`WallMaterial`; ``inner`` is the facet tag of the lumen
+    surface, ``ends`` the :class:`EndFrame` of each end face; ``thickness`` (m) the thinnest wall (it
+    scales the penalty)."""
+
+    mesh: object
+    cell_tags: object
+    facet_tags: object
+    materials: dict
+    inner: int
+    ends: tuple
+    thickness: float
+    config: SolidConfig = field(default_factory=SolidConfig)
+    reports: list = field(default_factory=list)
+    log: object = None  #: callable(str) told of every halved load increment (None: silent)
+
+    def __post_init__(self):
+        import mpi4py  # noqa: F401
+        import basix.ufl
+        import ufl
+        from dolfinx import fem
+        from dolfinx.fem.petsc import NonlinearProblem
+
+        mesh, cfg = self.mesh, self.config
+        if not self.materials:
+            raise InputError("the wall solid needs at least one material region")
+        tags_present = set(np.unique(self.cell_tags.values).tolist())
+        tags_present = set().union(*mesh.comm.allgather(tags_present))
+        missing = tags_present - set(self.materials)
+        if missing:
+            raise InputError(f"wall solid: cell tags {sorted(missing)} have no material "
+                             f"(materials given for {sorted(self.materials)})")
+        cell = mesh.basix_cell()
+        P2 = basix.ufl.element("Lagrange", cell, 2, shape=(3,))
+        P1 = basix.ufl.element("Lagrange", cell, 1)
+        self.W = fem.functionspace(mesh, basix.ufl.mixed_element([P2, P1]))
+        self.w = fem.Function(self.W)
+        u, p = ufl.split(self.w)
+        test = ufl.TestFunction(self.W)
+        v, _ = ufl.split(test)
+        dx = ufl.Measure("dx", domain=mesh, subdomain_data=self.cell_tags,
+                         metadata={"quadrature_degree": cfg.quadrature_degree})
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.facet_tags,
+                         metadata={"quadrature_degree": cfg.quadrature_degree})
+        F = ufl.Identity(3) + ufl.grad(u)
+        C, J = F.T * F, ufl.det(F)
+        energy = sum(strain_energy(C, m) * dx(tag) for tag, m in self.materials.items())
+        Pi = energy - p * (J - 1) * dx
+        self.P = fem.Constant(mesh, 0.0)
+        self.s = fem.Constant(mesh, 0.0)  # fraction of the end displacements applied
+        N = ufl.FacetNormal(mesh)
+        load = self.P * J * ufl.dot(ufl.inv(F).T * N, v) * ds(self.inner)
+        beta = cfg.penalty_factor * max(m.c1 for m in self.materials.values()) / self.thickness
+        X = ufl.SpatialCoordinate(mesh)
+        constraint = 0
+        for e in self.ends:
+            n, c = ufl.as_vector(e.normal), ufl.as_vector(e.centre)
+            rvec = (X - c) - ufl.dot(X - c, n) * n
+            et = ufl.cross(n, rvec) / ufl.sqrt(ufl.dot(rvec, rvec) + (1e-6 * e.radius) ** 2)
+            constraint += beta * ((ufl.dot(u, n) - self.s * e.dL) * ufl.dot(v, n)
+                                  + ufl.dot(u, et) * ufl.dot(v, et)) * ds(e.tag)
+        residual = ufl.derivative(Pi, self.w, test) + load + constraint
+        self.problem = NonlinearProblem(
+            residual, self.w, petsc_options_prefix="venosus_solid_",
+            form_compiler_options={"quadrature_degree": cfg.quadrature_degree},
+            petsc_options={"snes_type": "newtonls", "snes_linesearch_type": "bt",
+                           "snes_rtol": cfg.rtol, "snes_atol": cfg.atol, "snes_stol": 0.0,
+                           "snes_max_it": cfg.max_iterations, "ksp_type": "preonly", "pc_type": "lu",
+                           "pc_factor_mat_solver_type": "mumps"})
+        self._rings = {e.name: _ring_dofs(self, e) for e in self.ends}
+
+    # -- load stepping -----------------------------------------------------------------------
+    def _newton(self) -> tuple[bool, int, float]:
+        snes = self.problem.solver
+        self.problem.solve()
+        reason, its = snes.getConvergedReason(), snes.getIterationNumber()
+        res = float(snes.getFunction()[0].norm())
+        return reason > 0 and np.isfinite(res), int(its), res
+
+    def _go(self, P_target: float, s_target: float) -> None:
+        """From the current state to (P_target, s_target) in increments, halved on failure."""
+        P0, s0 = float(self.P.value), float(self.s.value)
+        frac, done, cuts = 1.0, 0.0, 0
+        while done < 1.0 - 1e-12:
+            step = min(frac, 1.0 - done)
+            saved = self.w.x.array.copy()
+            self.P.value = P0 + (done + step) * (P_target - P0)
+            self.s.value = s0 + (done + step) * (s_target - s0)
+            ok, its, res = self._newton()
+            if ok:
+                done += step
+                self.reports.append(NewtonReport(float(self.P.value), float(self.s.value), its, res))
+                continue
+            self.w.x.array[:] = saved
+            cuts += 1
+            if self.log is not None:
+                self.log(f"  wall solid: Newton did not converge towards P = {float(self.P.value):.1f} Pa "
+                         f"({its} iterations, residual {res:.2e}); halving the load increment")
+            if cuts > self.config.max_cuts:
+                self.P.value, self.s.value = P0 + done * (P_target - P0), s0 + done * (s_target - s0)
+                err = ConvergenceError(
+                    f"wall solid: Newton failed at P = {float(self.P.value) + step * (P_target - P0):.1f} Pa "
+                    f"(end displacement fraction {float(self.s.value):.2f}) after {self.config.max_cuts} "
+                    f"halvings of the load increment (last: {its} iterations, residual {res:.3g})",
+                    iterations=its, residual=res)
+                err.partial = list(self.reports)  # the converged load steps before the failure
+                raise err
+            frac = step / 2
+
+    def stretch(self) -> None:
+        """Apply the end displacements ``Delta L`` at zero pressure (the first load steps)."""
+        for k in range(1, self.config.stretch_steps + 1):
+            self._go(0.0, k / self.config.stretch_steps)
+
+    def load(self, pressure: float) -> NewtonReport:
+        """Bring the lumen pressure to ``pressure`` (Pa) from the current state."""
+        self._go(float(pressure), float(self.s.value))
+        return self.reports[-1] if self.reports else NewtonReport(pressure, float(self.s.value), 0, 0.0)
+
+    # -- measurements ------------------------------------------------------------------------
+    def lumen_area(self, name: str) -> float:
+        """The lumen area (m^2) enclosed by the deformed inner edge of end face ``name``."""
+        pts, frame, exact0 = self._rings[name]
+        u = self.w.sub(0).collapse().x.array.reshape(-1, 3)
+        ring = pts[1] + u[pts[0]] if len(pts[0]) else np.zeros((0, 3))
+        comm = self.mesh.comm
+        allp = np.concatenate(comm.allgather(ring))
+        return _polygon_area(np.unique(np.round(allp, 12), axis=0), frame) * exact0
+
+    def inner_radius(self, name: str) -> float:
+        """The mean deformed radius (m) of the inner edge of end face ``name`` about its centre."""
+        pts, (c, n, _, _), _ = self._rings[name]
+        u = self.w.sub(0).collapse().x.array.reshape(-1, 3)
+        ring = pts[1] + u[pts[0]] if len(pts[0]) else np.zeros((0, 3))
+        allp = np.unique(np.round(np.concatenate(self.mesh.comm.allgather(ring)), 12), axis=0)
+        d = allp - c
+        d -= np.outer(d @ n, n)
+        return float(np.mean(np.linalg.norm(d, axis=1)))
+
+
+def _frame(e: EndFrame):
+    n = np.asarray(e.normal, float) / np.linalg.norm(e.normal)
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(n, a)
+    e1 /= np.linalg.norm(e1)
+    return np.asarray(e.centre, float), n, e1, np.cross(n, e1)
+
+
+def _polygon_area(points: np.ndarray, frame) -> float:
+    """Area of the closed curve through ``points`` (sorted by angle in the face plane; shoelace)."""
+    c, _, e1, e2 = frame
+    x, y = (points - c) @ e1, (points - c) @ e2
+    order = np.argsort(np.arctan2(y, x))
+    x, y = x[order], y[order]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def _ring_dofs(wall: StaticWall, e: EndFrame):
+    """The displacement nodes on the inner edge of end face ``e`` (owned by this rank), the frame,
+    and the factor that makes the reference polygon's area the exact circle's, pi R^2 (the same
+    factor then corrects the deformed polygon: the edge stays close to a circle)."""
+    V, _ = wall.W.sub(0).collapse()
+    X = V.tabulate_dof_coordinates()
+    n_owned = V.dofmap.index_map.size_local
+    frame = _frame(e)
+    c, n, _, _ = frame
+    d = X[:n_owned] - c
+    axial = d @ n
+    radial = np.linalg.norm(d - np.outer(axial, n), axis=1)
+    tol = 1e-3 * e.radius
+    on = np.flatnonzero((np.abs(axial) < tol) & (np.abs(radial - e.radius) < 10 * tol))
+    pts = (on.astype(np.int64), X[on])
+    allp = np.unique(np.round(np.concatenate(wall.mesh.comm.allgather(X[on])), 12), axis=0)
+    if len(allp) < 8:
+        raise InputError(f"wall solid: end face {e.name} has {len(allp)} nodes on its inner edge of radius "
+                         f"{e.radius * 1e3:.3f} mm (expected >= 8): check the face centre, normal and radius")
+    return pts, frame, np.pi * e.radius ** 2 / _polygon_area(allp, frame)

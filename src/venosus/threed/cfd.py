@@ -68,6 +68,9 @@ class CFDConfig:
     A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
     solver: str = "lagged"       # GMRES + lagged MUMPS LU; "direct" or "krylov" (docs/threed.md)
     wave_speed_m_s: float | None = None
+    wave_speed_table: str = ""   # folder of 'dv wall-static' tables (Zc(P) of the static analysis); "": tube model
+    Rc_HeR_mmHg_s_ml: float | None = None  # None: Table 8.3; else the calibrated value of ``calibration``
+    calibration: str = ""        # the calibration file the ends come from ("": uncalibrated)
     geometry: dict = field(default_factory=dict)  # overrides, e.g. {"notch_radius": 0.5}
     fields_every: int = 4        # XDMF output interval (steps) in the last cycle; 0: none (a choice)
     section_points: int = 60     # sampling grid per section (n x n; a choice)
@@ -143,7 +146,8 @@ def _setup(comm, cfg: CFDConfig) -> _Model:
     faces = geom.faces()
     radii = {k: faces[k][2] * MM for k in FACES}  # faces: name -> (centre, normal, radius)
     ecfg = ends_mod.EndsConfig(PA_IVC_mmHg=case_inputs(cfg.case)["PA_IVC_mmHg"], t_ramp=cfg.t_ramp,
-                               wave_speed_m_s=cfg.wave_speed_m_s, rho=params.rho, ivc_waveform=cfg.ivc_waveform,
+                               wave_speed_m_s=cfg.wave_speed_m_s, wave_speed_table=cfg.wave_speed_table,
+                               Rc_HeR_mmHg_s_ml=cfg.Rc_HeR_mmHg_s_ml, rho=params.rho, ivc_waveform=cfg.ivc_waveform,
                                A_wave_extra_mmHg=cfg.A_wave_extra_mmHg)
     ends = ends_mod.bifurcation_ends(ecfg, radii, {k: ns.area(k) for k in FACES})
     samplers = {name: SectionSampler(data.mesh, Section(c * MM, nrm, r * MM), n=cfg.section_points)

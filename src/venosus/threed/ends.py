@@ -62,9 +62,10 @@ from venosus import lumped
 from venosus.errors import InputError
 from venosus.lumped import presets
 from venosus.lumped.forcing import IVCForcing, ramp
+from venosus.lumped.wave_speed import read_tables
 from venosus.thesis import INPUTS
 from venosus.threed.coupling import LumpedEnd
-from venosus.units import ML_PER_MIN, MMHG
+from venosus.units import ML_PER_MIN, MMHG, MMHG_S_PER_ML
 
 #: face -> (Table 8.2 material, D/H of Sec. 8.2.2)
 FACE_WALL = {"IUV": ("LPV_IUV", INPUTS.DH_IUV), "LPV": ("LPV_IUV", INPUTS.DH_LPV), "DV": ("DV", INPUTS.DH_DVout)}
@@ -90,6 +91,8 @@ class EndsConfig:
     t_blend: float = 0.0                 # s, blend of the IVC pulsation after the ramp (a choice: 0, a hard
                                          # switch; a blend measured no better, see the docstring)
     wave_speed_m_s: float | None = None  # None: tube model of the Table 8.2 materials
+    wave_speed_table: str = ""           # folder of 'dv wall-static' tables: Zc(P) of the static analysis
+    Rc_HeR_mmHg_s_ml: float | None = None  # None: Table 8.3; else a calibrated value (venosus.threed.calibration)
     rho: float = INPUTS.density_kg_m3
 
     def ivc_forcing(self) -> IVCForcing:
@@ -100,6 +103,10 @@ class EndsConfig:
     def __post_init__(self):
         if self.wave_speed_m_s is not None and not self.wave_speed_m_s > 0:
             raise InputError(f"wave speed {self.wave_speed_m_s!r} m/s: expected > 0")
+        if self.wave_speed_m_s is not None and self.wave_speed_table:
+            raise InputError("give a constant wave speed or a wave-speed table folder, not both")
+        if self.Rc_HeR_mmHg_s_ml is not None and not self.Rc_HeR_mmHg_s_ml > 0:
+            raise InputError(f"Rc_HeR = {self.Rc_HeR_mmHg_s_ml!r} mmHg s/ml: expected > 0")
         if not self.period > 0 or self.t_ramp < 0 or self.t_blend < 0:
             raise InputError("period must be > 0, t_ramp >= 0 and t_blend >= 0")
 
@@ -148,27 +155,43 @@ def wave_speed_table(face: str, radius_m: float) -> np.ndarray:
 
 
 class Impedance:
-    """``Zc(P, A) = rho c(P) / A`` for one face (callable as ``LumpedEnd.zc``)."""
+    """``Zc(P, A) = rho c(P) / A`` for one face (callable as ``LumpedEnd.zc``).
 
-    def __init__(self, rho: float, c_table: np.ndarray | float):
-        self.rho, self.c = rho, np.atleast_1d(np.asarray(c_table, float))
+    ``c_table`` is a constant or c at :data:`P_TABLE_MMHG`; ``table`` a
+    :class:`venosus.lumped.wave_speed.WaveSpeedTable` of the static analysis, whose own lumen area
+    ``A(P)`` then replaces the rigid face's ``A``: ``Zc(P) = rho c(P) / A(P)``, the curve of Fig. 8.5 (the
+    area the pressurised wall has, as the FSI model's ``A**`` would be)."""
+
+    def __init__(self, rho: float, c_table: np.ndarray | float | None = None, table=None):
+        self.rho, self.table = rho, table
+        self.c = None if table is not None else np.atleast_1d(np.asarray(c_table, float))
 
     def wave_speed(self, P: float) -> float:
+        if self.table is not None:
+            return self.table.wave_speed(P)
         if self.c.size == 1:
             return float(self.c[0])
         return float(np.interp(P / MMHG, P_TABLE_MMHG, self.c))
 
+    def area(self, P: float, A: float) -> float:
+        """The area Zc is evaluated with: the table's A(P), else the face's ``A``."""
+        return A if self.table is None else float(np.interp(P, self.table.P, self.table.A))
+
     def __call__(self, P: float, A: float) -> float:
-        return lumped.characteristic_impedance(self.rho, self.wave_speed(P), A)
+        return lumped.characteristic_impedance(self.rho, self.wave_speed(P), self.area(P, A))
 
 
 def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str, float]) -> dict[str, LumpedEnd]:
     """The three :class:`LumpedEnd` of the model, at rest (zero pressure and flow) at t = 0."""
     mm = MMHG
     zc = {}
+    tables = read_tables(cfg.wave_speed_table) if cfg.wave_speed_table else {}
     for face, r in radii_m.items():
-        table = cfg.wave_speed_m_s if cfg.wave_speed_m_s is not None else wave_speed_table(face, r)
-        zc[face] = Impedance(cfg.rho, table)
+        if face in tables:
+            zc[face] = Impedance(cfg.rho, table=tables[face])
+        else:
+            c = cfg.wave_speed_m_s if cfg.wave_speed_m_s is not None else wave_speed_table(face, r)
+            zc[face] = Impedance(cfg.rho, c)
     z0 = {k: zc[k](0.0, areas[k]) for k in zc}
 
     def ramped(t):
@@ -176,6 +199,8 @@ def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str
 
     uv = presets.uv_compartment(z0["IUV"], cfg.Q0_ml_min * ML_PER_MIN)
     her = presets.her_windkessel(z0["LPV"], cfg.P0_HeR_mmHg * mm)
+    if cfg.Rc_HeR_mmHg_s_ml is not None:  # the reference-case calibration (venosus.threed.calibration)
+        her = dataclasses.replace(her, R2=cfg.Rc_HeR_mmHg_s_ml * MMHG_S_PER_ML)
     ivc_wk = presets.ivc_windkessel(z0["DV"], cfg.P0_IVC_mmHg * mm)
     q0, p_her = uv.Q0, her.p_out
     p_ivc = IVCReservoir(cfg.ivc_forcing(), cfg.t_ramp, cfg.t_blend)

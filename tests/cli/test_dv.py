@@ -147,3 +147,45 @@ def test_pipe_bad_numbers_and_no_subcommand(tmp_path, capsys):
     assert "--steps-per-period 2" in err
     assert main(["dv"]) == 2  # no subcommand: the help, status 2
     assert "mesh" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--pressures-mmhg", "1:20:1"], "--pressures-mmhg: the first pressure is 1 mmHg; expected 0"),
+    (["--pressures-mmhg", "0,2,1"], "--pressures-mmhg: the pressures must increase"),
+    (["--pressures-mmhg", "0:x"], "--pressures-mmhg '0:x': expected START:STOP:STEP"),
+    (["--pressures-mmhg", "0,10,80"], "above the 60 mmHg"),
+    (["--grid", "7"], "--grid 7: expected a grid level 1-4"),
+])
+def test_wall_static_bad_arguments_exit_2_before_meshing(tmp_path, capsys, no_meshing, argv, needle):
+    err = one_line_error(capsys, ["dv", "wall-static", *argv, "--out", str(tmp_path / "o")])
+    assert needle in err, err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--target-split", "1.3"], "--target-split 1.3: expected a flow split Q_DV/Q_IUV strictly between 0 and 1"),
+    (["--target-split", "0"], "strictly between 0 and 1"),
+    (["--from", "/nonexistent/run"], "--from /nonexistent/run: no readable summary.json"),
+    (["--wave-speed-table", "/nonexistent"], "--wave-speed-table /nonexistent: not a folder"),
+])
+def test_calibrate_bad_arguments_exit_2_before_any_run(tmp_path, capsys, no_meshing, argv, needle):
+    err = one_line_error(capsys, ["dv", "calibrate", *argv, "--out", str(tmp_path / "o")])
+    assert needle in err, err
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--ends", "/nonexistent/ends.json"], "--ends /nonexistent/ends.json: cannot read it"),
+    (["--ends", "x.json", "--uncalibrated"], "give --ends FILE or --uncalibrated, not both"),
+    (["--wave-speed-table", "/nonexistent"], "--wave-speed-table /nonexistent: not a folder"),
+])
+def test_cfd_bad_ends_exit_2_before_meshing(tmp_path, capsys, no_meshing, argv, needle):
+    err = one_line_error(capsys, ["dv", "cfd", *argv, "--out", str(tmp_path / "o")])
+    assert needle in err, err
+
+
+def test_calibrate_from_a_run_of_another_case_is_refused(tmp_path, capsys, no_meshing):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "summary.json").write_text(json.dumps({"config": {"case": 3, "grid": 1}}))
+    err = one_line_error(capsys, ["dv", "calibrate", "--from", str(run), "--out", str(tmp_path / "o")])
+    assert "its run has case = 3; the calibration needs 2" in err

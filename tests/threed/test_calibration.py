@@ -117,3 +117,29 @@ def test_files_round_trip_and_bad_files_are_refused(tmp_path):
     (tmp_path / "broken.json").write_text("{\n oops")
     with pytest.raises(InputError, match=r"broken.json: line 2: not JSON"):
         cal.load(tmp_path / "broken.json")
+
+
+def test_the_packaged_reference_calibration_reaches_the_measured_split():
+    data = cal.load()
+    assert data["case"] == 2 and data["quantity"] == cal.QUANTITY and data["converged"] is True
+    assert abs(data["split"] - 54.2 / 96.7) <= cal.TOLERANCE          # Haugen's measured Q_DV / Q0
+    assert data["runs"][-1]["split"] == data["split"]
+    assert data["runs"][0]["Rc_HeR_mmHg_s_ml"] == data["table_8_3_Rc_HeR_mmHg_s_ml"] == 0.16  # Table 8.3
+    # the confirming run delivers Haugen's flows themselves (54.2 and 42.5 ml/min) within 1 ml/min
+    means = data["runs"][-1]["means"]
+    assert abs(means["Q_DV"] * 60e6 - 54.2) < 1.0 and abs(means["Q_LPV"] * 60e6 - 42.5) < 1.0
+
+
+def test_dv_cfd_takes_the_packaged_calibration_unless_told_otherwise():
+    from argparse import Namespace
+
+    from venosus.cli.dv_calibrate import ends_calibration
+
+    def args(**kw):
+        return Namespace(**({"ends": "", "uncalibrated": False, "wave_speed": None, "wave_speed_table": ""} | kw))
+
+    assert ends_calibration(args())["Rc_HeR_mmHg_s_ml"] == cal.load()["Rc_HeR_mmHg_s_ml"]
+    assert ends_calibration(args(uncalibrated=True)) is None
+    assert ends_calibration(args(wave_speed=3.0)) is None  # the packaged one belongs to the tube model's Zc
+    with pytest.raises(InputError, match="made with the wave speeds of the tube model; this run uses --wave-speed 3.0"):
+        ends_calibration(args(ends=str(cal.resources.files("venosus") / cal.PACKAGED), wave_speed=3.0))

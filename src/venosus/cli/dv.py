@@ -9,59 +9,15 @@ from __future__ import annotations
 import json
 import pathlib
 
+from venosus.cli import dv_calibrate, dv_wall
+from venosus.cli.dv_common import DEFAULT_CASE, DEFAULT_GRID, MAX_CYCLES
+from venosus.cli.dv_common import geometry as _geometry
+from venosus.cli.dv_common import grid_level as _grid
+from venosus.cli.dv_common import int_in as _int_in
+from venosus.cli.dv_common import overrides as _overrides
 from venosus.cli.options import renamed
-from venosus.errors import InputError
 from venosus.io.outputs import output_dir
 from venosus.io.schema import check_number
-
-
-#: the defaults of every dv command: the reference case on the coarsest grid (a bare command is quick)
-DEFAULT_CASE, DEFAULT_GRID = 2, 1
-#: the most cardiac cycles one ``dv cfd`` run takes (a bound on the work: 86 steps of minutes each)
-MAX_CYCLES = 50
-
-
-def _int_in(value: int, flag: str, lo: int, hi: int) -> int:
-    if not lo <= value <= hi:
-        raise InputError(f"{flag} {value}: expected an integer {lo} ... {hi}")
-    return value
-
-
-def _grid(args) -> None:
-    """``--grid``: a level of Table 8.5 (1-4), checked before any meshing."""
-    from venosus.threed.mesh import LEVELS
-
-    if args.grid not in LEVELS:
-        raise InputError(f"--grid {args.grid}: expected a grid level {min(LEVELS)}-{max(LEVELS)} (Table 8.5)")
-
-
-def _geometry(args):
-    from venosus.threed.geometry import Bifurcation
-
-    return Bifurcation.from_case(args.case, **_overrides(args))
-
-
-def _overrides(args) -> dict[str, float]:
-    """``--set NAME=VALUE`` items, each checked against the parameter's range (the flag is named)."""
-    from venosus.threed.geometry import RANGES, parameter_problem
-    from venosus.io.schema import suggest
-
-    overrides = {}
-    for item in args.set or []:
-        if "=" not in item:
-            raise InputError(f"--set {item!r}: expected NAME=VALUE")
-        k, v = (x.strip() for x in item.split("=", 1))
-        if k not in RANGES:
-            raise InputError(f"--set {k}: unknown geometry parameter{suggest(k, tuple(RANGES))}")
-        try:
-            value = float(v)
-        except ValueError:
-            raise InputError(f"--set {k}={v}: {v!r} is not a number") from None
-        reason = parameter_problem(k, value)
-        if reason:
-            raise InputError(f"--set {k}={v}: {reason}")
-        overrides[k] = value
-    return overrides
 
 
 def _mesh(args) -> int:
@@ -131,13 +87,18 @@ def _cfd(args) -> int:
     if args.ivc_waveform:
         load(args.ivc_waveform)  # a bad table is refused before any meshing
     check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0, hi=30.0, unit="mmHg")
+    ends_cal = dv_calibrate.ends_calibration(args)
     output_dir(args.out, files=("summary.json", "history.csv", "fields.xdmf", "velocity_profiles.png",
                                 "histories.png"))  # last: a refused run leaves no folder behind
     cfg = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
                         solver=args.solver, wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
                         fields_every=args.fields_every, ivc_waveform=args.ivc_waveform or "",
-                        A_wave_extra_mmHg=args.a_wave_extra_mmhg)
+                        A_wave_extra_mmHg=args.a_wave_extra_mmhg, wave_speed_table=args.wave_speed_table,
+                        Rc_HeR_mmHg_s_ml=ends_cal["Rc_HeR_mmHg_s_ml"] if ends_cal else None,
+                        calibration=ends_cal["source"] if ends_cal else "")
     comm = MPI.COMM_WORLD
+    if comm.rank == 0:
+        print(f"lumped ends: {dv_calibrate.describe(ends_cal)}", flush=True)
     res = cfd.run(comm, cfg, pathlib.Path(args.out), log=lambda m: print(m, flush=True))
     if comm.rank == 0:
         ref = res["extra"]["thesis_CFD"] or {}
@@ -145,43 +106,6 @@ def _cfd(args) -> int:
             thesis = f" (thesis CFD {ref[key]:.2f})" if key in ref else ""
             print(f"{key} = {res[key]:.3f}{thesis}")
         print(f"{res['timing']['seconds_per_cycle']:.1f} s per cardiac cycle on {comm.size} rank(s)")
-    return 0
-
-
-def _pressure_list(text: str, flag: str) -> list[float]:
-    """``A:B:STEP`` (inclusive) or ``P1,P2,...`` in mmHg."""
-    try:
-        if ":" in text:
-            a, b, step = (float(x) for x in text.split(":"))
-            if not step > 0 or b < a:
-                raise ValueError
-            n = int(round((b - a) / step))
-            return [a + k * step for k in range(n + 1)]
-        return [float(x) for x in text.split(",")]
-    except ValueError:
-        raise InputError(f"{flag} {text!r}: expected START:STOP:STEP or P1,P2,... in mmHg") from None
-
-
-def _wall_static(args) -> int:
-    from mpi4py import MPI
-
-    from venosus.threed import mesh, wall_static
-
-    geom = _geometry(args)
-    _grid(args)
-    p = wall_static.check_pressures(
-        _pressure_list(args.pressures_mmhg, "--pressures-mmhg") if args.pressures_mmhg
-        else wall_static.PRESSURES_MMHG, "--pressures-mmhg")
-    out = output_dir(args.out, files=("summary.json", "zc.png", "wave_speed_IUV.csv"))
-    comm = MPI.COMM_WORLD
-    geom, _ = mesh.calibrated(comm, geom)
-    res = wall_static.run(comm, geom, args.grid, p, out, log=lambda m: print(m, flush=True))
-    if comm.rank == 0:
-        for f, d in res["faces"].items():
-            print(f"Gamma_{f}: A {d['A_mm2'][0]:.3f} -> {d['A_mm2'][-1]:.3f} mm^2, c {min(d['c_m_s']):.2f}-"
-                  f"{max(d['c_m_s']):.2f} m/s over 0-{p[-1]:g} mmHg")
-        print(f"{res['newton']['load_steps']} load steps, {res['newton']['iterations_total']} Newton iterations, "
-              f"{res['seconds']:.0f} s; tables in {out}/wave_speed_*.csv (use with dv cfd --wave-speed-table {out})")
     return 0
 
 
@@ -224,7 +148,20 @@ def register(sub) -> None:
                         "finer below 4 mmHg)")
     w.add_argument("--out", default="dv_wall_static", metavar="DIR",
                    help="output folder (default: dv_wall_static)")
-    w.set_defaults(func=_wall_static)
+    w.set_defaults(func=dv_wall.wall_static)
+
+    k = dv.add_parser("calibrate", help="the reference-case calibration of the lumped ends: Rc_HeR for the "
+                      "measured flow split (Sec. 8.2.2)")
+    case_grid(k, "each run is a dv cfd run on it")
+    k.add_argument("--target-split", type=float, default=None, metavar="S",
+                   help="Q_DV/Q_IUV to reach (default: Haugen's measured 54.2/96.7 = 0.5605)")
+    k.add_argument("--cycles", type=int, default=2, metavar="N", help="cardiac cycles per CFD run (default: 2)")
+    k.add_argument("--wave-speed-table", metavar="DIR", default="",
+                   help="Zc(P) of a 'dv wall-static' folder instead of the tube model")
+    k.add_argument("--from", dest="from_run", metavar="DIR", default="",
+                   help="an uncalibrated 'dv cfd' run of the same case and grid to start from (saves one run)")
+    k.add_argument("--out", default="dv_calibrate", metavar="DIR", help="output folder (default: dv_calibrate)")
+    k.set_defaults(func=dv_calibrate.calibrate)
 
     c = dv.add_parser("cfd", help="rigid-wall CFD of a Table 8.4 case with lumped ends (summary.json, figures, XDMF)")
     case_grid(c, "one cycle takes about 1 min on grid 1 and 7 min on grid 2 on two ranks (README, Speed)")
@@ -236,6 +173,13 @@ def register(sub) -> None:
                         "iteration; krylov: FGMRES + Schur field split")
     c.add_argument("--wave-speed", type=float, default=None, metavar="M_S",
                    help="constant wave speed (m/s) for Zc = rho c / A (default: the tube model of Table 8.2)")
+    c.add_argument("--wave-speed-table", metavar="DIR", default="",
+                   help="Zc(P) of a 'dv wall-static' folder (the static analysis, Fig. 8.5) instead of the tube model")
+    c.add_argument("--ends", metavar="FILE", default="",
+                   help="a calibration of the lumped ends ('dv calibrate' ends.json; default: the packaged "
+                        "reference calibration of case 2)")
+    c.add_argument("--uncalibrated", action="store_true",
+                   help="the raw Table 8.3 ends, without the reference-case calibration")
     c.add_argument("--ivc-waveform", metavar="FILE", default="",
                    help="CSV table t_over_T,PW replacing the built-in IVC waveform PW(t) of Eq. 8.22 (the "
                         "1D scenarios' ivc_waveform)")

@@ -37,9 +37,10 @@ FORMAT_VERSION = 1
 QUANTITY = "Rc_HeR_mmHg_s_ml"
 #: the target: Haugen's measured Q_DV / Q0 of the reference case (54.2 / 96.7 ml/min, Sec. 8.2.2)
 TARGET_SPLIT = INPUTS.Q_DV_measured_ml_min / INPUTS.Q0_ml_min
-#: |split - target| accepted (a choice: a tenth of the spread between the thesis' cases 1 and 2, 0.54-0.56)
+#: |split - target| accepted (a choice: the precision of the target, 0.56, given to two decimals)
 TOLERANCE = 0.005
-MAX_RUNS = 3
+#: CFD runs in all, the first (uncalibrated) one included (a choice: the secant needs two after it)
+MAX_RUNS = 5
 #: the calibration shipped with the package, used by ``dv cfd`` by default
 PACKAGED = "data/calibration/dv_ends_reference.json"
 

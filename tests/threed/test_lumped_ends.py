@@ -213,3 +213,22 @@ def test_periodicity_of_a_synthetic_history():
     assert conv1["periodicity"] is None and conv1["Q_IUV_mean_ml_min"] == pytest.approx(96.0 + 2.0 * (0.2 + T / 2),
                                                                                         rel=1e-6)
     assert "one cycle only" in report.convergence_line(conv1)
+
+
+def test_the_jet_offset_of_a_shifted_profile_is_its_shift():
+    """A Poiseuille profile whose axis is moved by a along e1 on a disc of radius R: the momentum-flux
+    centroid of u^2 = (1 - r'^2/R^2)^2 over the disc lies at a (by symmetry about the moved axis, the
+    part of the profile inside the disc); the offset is a / R along e1, 0 along e2, -a / R against e1."""
+    from venosus.threed.post import jet_offset
+
+    R, a = 1e-3, 0.2e-3
+    s = (np.arange(400) + 0.5) / 400 * 2 - 1
+    x, y = np.meshgrid(s * R, s * R)
+    inside = x ** 2 + y ** 2 <= R ** 2
+    coords = np.column_stack([x[inside], y[inside]])
+    # the moved profile vanishes on the circle of radius R - a about (a, 0): wholly inside the disc
+    r2 = ((coords[:, 0] - a) ** 2 + coords[:, 1] ** 2) / (R - a) ** 2
+    un = np.where(r2 < 1, 1 - r2, -0.1)  # backflow outside the jet does not count
+    assert jet_offset(coords, un, (1.0, 0.0), R) == pytest.approx(a / R, rel=1e-3)
+    assert jet_offset(coords, un, (0.0, 2.0), R) == pytest.approx(0.0, abs=1e-6)
+    assert jet_offset(coords, un, (-1.0, 0.0), R) == pytest.approx(-a / R, rel=1e-3)

@@ -12,7 +12,8 @@ True
 
 Blocks: :class:`Resistance` (Eq. 9.57), :class:`Windkessel3` (Eqs. 8.14, 8.23, 9.60, 9.64),
 :class:`UVCompartment` (Eqs. 8.15, 8.24); :func:`characteristic_impedance` (Eqs. 8.16, 8.25, 9.19);
-thesis presets in :mod:`venosus.lumped.presets` (Table 8.3). See docs/lumped.md.
+thesis presets in :mod:`venosus.lumped.presets` (Table 8.3); pressure-dependent wave-speed tables c(P) of a
+vessel end in :mod:`venosus.lumped.wave_speed`. See docs/lumped.md.
 """
 
 from venosus.lumped.compartment import UVCompartment, UVCompartmentState

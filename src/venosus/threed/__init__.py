@@ -9,4 +9,14 @@ only inside the functions that need them.
 - :mod:`venosus.threed.post`, :mod:`venosus.threed.report`: sections, and the Table 8.4 numbers
   (through :mod:`venosus.clinical`)
 - :mod:`venosus.threed.pipe`, :mod:`venosus.threed.cfd`: verification tubes and the bifurcation run
+- :mod:`venosus.threed.solid`, :mod:`venosus.threed.solid_tube`: the static hyperelastic wall solid
+  (Eq. 8.12, Table 8.2) and its straight-tube check
+- :mod:`venosus.threed.wall_static`: the static analysis of the bifurcation's wall, Zc(P) per interface (Fig. 8.5)
+- :mod:`venosus.threed.calibration`: the reference-case calibration of the lumped ends (Sec. 8.2.2)
 """
+
+# h5py before DOLFINx: once DOLFINx's HDF5 is in use (an XDMF written), a first ``import h5py`` fails in
+# its type initialisation ("Not a datatype"); loading h5py's HDF5 first avoids it (measured: the 1D
+# results reader after a 3D pipe run, tests/test_api.py after tests/threed/test_pipe.py)
+import h5py as _h5py  # noqa: E402,F401
+

@@ -241,6 +241,7 @@ def _summary(cfg: CFDConfig, model: _Model, hist: History, sched: _Schedule, tim
                     "dofs": model.dofs, "cycles": cfg.cycles, "t_ramp_s": cfg.t_ramp,
                     "dt_s": cfg.dt, "solver": cfg.solver, "notch_radius_mm": geom.notch_radius,
                     "D_isthmus_mm": geom.isthmus_diameter, "isthmus_calibration": model.calibration,
+                    "skew_toward_LPV": report.skew_toward_lpv(hist.profiles, model.samplers, geom),
                     "timing": timing, "config": asdict(cfg)})
     summary.update(report.convergence(hist.columns, sched.last_start, sched.n_cycle, cfg.cycles,
                                       model.ecfg.Q0_ml_min))

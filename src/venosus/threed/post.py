@@ -72,6 +72,7 @@ class SectionSampler:
         self.cells = np.array([cells.links(i)[0] for i in self.idx], dtype=np.int32)
         self.area = float(np.count_nonzero(inside)) * self.dA
         self.coords = np.column_stack([(pts - c) @ e1, (pts - c) @ e2])
+        self.centre, self.basis = c, (e1, e2)
         self.n, self.keep = n, keep  # the sampling grid, for images of the section
 
     def normal_velocity(self, u) -> np.ndarray:
@@ -91,3 +92,16 @@ class SectionSampler:
         vmean = Q / self.area if self.area > 0 else float("nan")
         return {"Q": Q, "A": self.area, "Vmax": vmax, "Vmean": vmean,
                 "h": velocity_coefficient(vmean, vmax) if vmax > 0 else float("nan")}
+
+
+def jet_offset(coords: np.ndarray, un: np.ndarray, direction, radius: float) -> float:
+    """Where the jet sits on a section: the momentum-flux centroid of the forward flow,
+    ``sum (u.n)^2 x / sum (u.n)^2`` over the points with u.n > 0 (``coords`` in the section plane, m),
+    projected on the in-plane ``direction`` and divided by the lumen's equivalent ``radius``: 0 for a
+    centred (axisymmetric) profile, > 0 when the jet leans along ``direction`` (at most 1)."""
+    d = np.asarray(direction, float)
+    d = d / np.linalg.norm(d)
+    w = np.where(np.isfinite(un) & (un > 0), un, 0.0) ** 2
+    if not w.sum() > 0:
+        return float("nan")
+    return float((w @ (np.asarray(coords, float) @ d)) / w.sum() / radius)

@@ -92,6 +92,26 @@ def summary(case: int, geom, hist: dict, last_start: int, period: float) -> dict
     return out
 
 
+def skew_toward_lpv(profiles: dict, samplers: dict, geom) -> dict[str, float]:
+    """The isthmus jet's lean towards the LPV (Sec. 8.3.3, Fig. 8.9) on each profile section: the mean over
+    the recorded last-cycle profiles of :func:`venosus.threed.post.jet_offset` along the in-plane direction
+    from the section's centre to the centre of Gamma_LPV; ``DVin`` is the mean of DVin_0-2."""
+    from venosus.threed.post import jet_offset
+    from venosus.units import MM
+
+    target = geom.faces()["LPV"][0] * MM
+    out = {}
+    for name, rows in profiles.items():
+        s = samplers[name]
+        d = target - s.centre
+        direction = (d @ s.basis[0], d @ s.basis[1])
+        r = float(np.sqrt(s.area / np.pi))
+        out[name] = float(np.mean([jet_offset(s.coords, np.asarray(u), direction, r) for u in rows])) if rows else None
+    dvin = [out[k] for k in DVIN if out.get(k) is not None]
+    out["DVin"] = float(np.mean(dvin)) if dvin else None
+    return out
+
+
 def cycle_means(hist: dict, i0: int, i1: int | None = None) -> dict[str, float]:
     """Mean face flows (ml/min; Q_IUV counted into the domain) and h_DVin over the rows ``i0..i1``
     (both included, one record; ``i1`` None: to the end)."""

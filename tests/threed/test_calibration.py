@@ -124,7 +124,7 @@ def test_the_packaged_reference_calibration_reaches_the_measured_split():
     assert data["case"] == 2 and data["quantity"] == cal.QUANTITY and data["converged"] is True
     assert abs(data["split"] - 54.2 / 96.7) <= cal.TOLERANCE          # Haugen's measured Q_DV / Q0
     assert data["runs"][-1]["split"] == data["split"]
-    assert data["runs"][0]["Rc_HeR_mmHg_s_ml"] == data["table_8_3_Rc_HeR_mmHg_s_ml"] == 0.16  # Table 8.3
+    assert data["table_8_3_Rc_HeR_mmHg_s_ml"] == 0.16 and data["Rc_HeR_mmHg_s_ml"] > 0.16  # Table 8.3
     # the confirming run delivers Haugen's flows themselves (54.2 and 42.5 ml/min) within 1 ml/min
     means = data["runs"][-1]["means"]
     assert abs(means["Q_DV"] * 60e6 - 54.2) < 1.0 and abs(means["Q_LPV"] * 60e6 - 42.5) < 1.0

@@ -30,7 +30,9 @@ def test_section_areas_downstream_of_the_notch_are_circles():
 
     from venosus.threed import cad
 
-    g = Bifurcation.from_case(6, D_isthmus=1.5)  # case 6: a cone from 1.5 to D_DVout = 1.6 mm
+    # case 6: a cone from 1.5 to D_DVout = 1.6 mm; a 0.3 mm notch, whose fillet ends before DVin_1 (a 2 mm one
+    # reaches past it)
+    g = Bifurcation.from_case(6, D_isthmus=1.5, notch_radius=0.3)
     gmsh.initialize()
     try:
         areas = cad.section_areas(g)
@@ -53,7 +55,7 @@ def test_isthmus_calibration_gives_the_sample_volume_diameter():
     assert info["converged"] and 1 < info["iterations"] <= 12
     assert abs(info["residual"]) < 2e-3
     # the widening cone and the notch make the built isthmus narrower than D_DVin
-    assert 1.3 < geom.D_isthmus < 1.55
+    assert 1.1 < geom.D_isthmus < 1.55  # 1.449 mm with a 0.3 mm notch, 1.250 mm with the 2 mm default
     import gmsh
 
     gmsh.initialize()

@@ -159,7 +159,7 @@ def register(sub) -> None:
     k.add_argument("--wave-speed-table", metavar="DIR", default="",
                    help="Zc(P) of a 'dv wall-static' folder instead of the tube model")
     k.add_argument("--from", dest="from_run", metavar="DIR", default="",
-                   help="an uncalibrated 'dv cfd' run of the same case and grid to start from (saves one run)")
+                   help="a finished 'dv cfd' run of the same case, grid and geometry to start from, uncalibrated or not (saves one run)")
     k.add_argument("--out", default="dv_calibrate", metavar="DIR", help="output folder (default: dv_calibrate)")
     k.set_defaults(func=dv_calibrate.calibrate)
 

@@ -59,8 +59,10 @@ def calibrate(args) -> int:
     if args.wave_speed_table:
         ends.read_tables(args.wave_speed_table)  # a bad table is refused before any run
     first = None
+    table_rc = cal.INPUTS.Rc_HeR_mmHg_s_ml
+    rc_first = table_rc
     if args.from_run:
-        first = _uncalibrated_run(args, cal)
+        first, rc_first = _first_run(args, cal)
     out = output_dir(args.out, files=("ends.json",))
     comm = MPI.COMM_WORLD
     base = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, fields_every=0,
@@ -78,7 +80,6 @@ def calibrate(args) -> int:
             cfd.run(comm, cfg, folder, log=lambda m: None)
         return comm.bcast(cal.MeanState.from_history(folder / "history.csv", period) if comm.rank == 0 else None)
 
-    table_rc = cal.INPUTS.Rc_HeR_mmHg_s_ml
     if first is None:
         log(f"calibration: run 1, the uncalibrated ends (Table 8.3 Rc_HeR = {table_rc} mmHg s/ml), case "
             f"{args.case} grid {args.grid}, {args.cycles} cycles")
@@ -88,7 +89,7 @@ def calibrate(args) -> int:
     record = cal.Calibration(args.case, args.grid, target, float("nan"), table_rc, args.wave_speed_table,
                              False, first.split)
     try:
-        rc, runs = cal.calibrate(run, first, table_rc, cal.end_paths(ecfg, radii), target, log=log)
+        rc, runs = cal.calibrate(run, first, rc_first, cal.end_paths(ecfg, radii), target, log=log)
     except ComputationError as err:
         record.runs = getattr(err, "partial", None) or []
         if comm.rank == 0:
@@ -113,17 +114,26 @@ def _finished(folder: pathlib.Path, cfg) -> bool:
     return done == json.loads(json.dumps(asdict(cfg))) and (folder / "history.csv").is_file()
 
 
-def _uncalibrated_run(args, cal):
-    """The MeanState of ``--from DIR``: an uncalibrated ``dv cfd`` run of the same case, grid and ends."""
+def _first_run(args, cal):
+    """``--from DIR``: the MeanState and Rc_HeR of a finished ``dv cfd`` run of the same case, grid,
+    geometry and wave speeds (uncalibrated, or with any Rc_HeR: the calibration starts from it)."""
+    from venosus.threed.geometry import Bifurcation
+
     folder = pathlib.Path(args.from_run)
     try:
         summary = json.loads((folder / "summary.json").read_text())
     except (OSError, json.JSONDecodeError) as exc:
         raise InputError(f"--from {folder}: no readable summary.json of a 'dv cfd' run ({exc})") from None
     c = summary.get("config", {})
-    want = {"case": args.case, "grid": args.grid, "Rc_HeR_mmHg_s_ml": None,
-            "wave_speed_table": args.wave_speed_table, "wave_speed_m_s": None}
+    default_notch = Bifurcation.from_case(args.case).notch_radius if 1 <= args.case <= 9 else None
+    want = {"case": args.case, "grid": args.grid, "wave_speed_table": args.wave_speed_table, "wave_speed_m_s": None}
     for k, v in want.items():
-        if c.get(k, v if k in ("Rc_HeR_mmHg_s_ml", "wave_speed_table") else None) != v:
+        if c.get(k, "" if k == "wave_speed_table" else None) != v:
             raise InputError(f"--from {folder}: its run has {k} = {c.get(k)!r}; the calibration needs {v!r}")
-    return cal.MeanState.from_history(folder / "history.csv", cal.INPUTS.period_s)
+    extra = {k: v for k, v in (c.get("geometry") or {}).items() if not (k == "notch_radius" and v == default_notch)}
+    if extra or summary.get("notch_radius_mm", default_notch) != default_notch:
+        raise InputError(f"--from {folder}: its run changes the geometry ({extra or summary.get('notch_radius_mm')}); "
+                         f"the calibration is of the default geometry of case {args.case}")
+    rc = c.get("Rc_HeR_mmHg_s_ml")
+    return (cal.MeanState.from_history(folder / "history.csv", cal.INPUTS.period_s),
+            cal.INPUTS.Rc_HeR_mmHg_s_ml if rc is None else float(rc))

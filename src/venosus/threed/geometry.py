@@ -61,6 +61,15 @@ def parameter_problem(name: str, value: float) -> str | None:
     return None
 
 
+#: the notch fillet radius (mm) of the isthmus junction: the thesis gives none (NOTES.md item 8), and its
+#: Sec. 8.4 attributes an IUV-ward skew of the isthmus jet to a sharp notch, while its jet is skewed towards
+#: the LPV in every case (Sec. 8.3.3, Fig. 8.9). Measured on case 2, grid 1, calibrated ends (the
+#: ``skew_toward_LPV`` of ``dv cfd``): notch 0.3 mm -0.065 (towards the IUV), 1.0 mm +0.13 (DVin_2 -0.02),
+#: 2.0 mm +0.30 with all three sample-volume sections towards the LPV: 2.0 mm, the smallest radius tried
+#: that gives the thesis' direction (docs/threed.md, "The isthmus")
+NOTCH_RADIUS_MM = 2.0
+
+
 @dataclass(frozen=True)
 class Bifurcation:
     """Geometry parameters, lengths in mm and angles in degrees (names as in the thesis)."""
@@ -76,7 +85,7 @@ class Bifurcation:
     beta0: float = INPUTS.beta0_IUV_deg
     alpha0_DV: float = _CASE2["alpha0_DV_deg"]
     alpha0_IUV: float = _CASE2["alpha0_IUV_deg"]
-    notch_radius: float = 0.3       # a choice (NOTES.md item 8: not given by the thesis)
+    notch_radius: float = NOTCH_RADIUS_MM  # a choice (NOTES.md item 8: not given by the thesis; see below)
     sample_volume: float = INPUTS.sample_volume_mm
     D_isthmus: float | None = None  # built isthmus diameter; None: D_DVin (see calibrate_isthmus)
 

@@ -230,5 +230,5 @@ class Bifurcation:
 
     def wall_thickness(self) -> dict[str, float]:
         """Initial wall thickness H = D / (D/H) (mm) from the ratios of Sec. 8.2.2."""
-        return {"IUV": self.D_IUV / 11, "LPV": self.D_LPV / 11,
-                "DV_isthmus": self.isthmus_diameter / 6, "DV_outlet": self.D_DVout / 18}
+        return {"IUV": self.D_IUV / INPUTS.DH_IUV, "LPV": self.D_LPV / INPUTS.DH_LPV,
+                "DV_isthmus": self.isthmus_diameter / INPUTS.DH_DVin, "DV_outlet": self.D_DVout / INPUTS.DH_DVout}

@@ -67,3 +67,14 @@ def test_isthmus_calibration_gives_the_sample_volume_diameter():
     # a set D_isthmus is kept as it is
     same, none = mesh.calibrated(MPI.COMM_WORLD, geom)
     assert same is geom and none is None
+
+
+@pytest.mark.parametrize("case, radius", [(5, 1.0), (9, 2.0)])
+def test_a_notch_the_cad_cannot_fillet_is_a_one_line_input_error(case, radius):
+    """Angled or narrow junctions limit the fillet (case 5 fails above 0.5 mm, case 9 at 2 mm): the
+    message names notch_radius and the radius that builds every case, instead of an OCC exception."""
+    from venosus.errors import InputError
+
+    with pytest.raises(InputError, match=rf"notch fillet of radius {radius} mm failed: .*0.3 mm builds every") as err:
+        mesh.calibrated(MPI.COMM_WORLD, Bifurcation.from_case(case, notch_radius=radius))
+    assert "\n" not in str(err.value)

@@ -98,9 +98,10 @@ def add_vessel(geom: Bifurcation, grow: bool = False) -> int:
             raise InputError("could not find the DV junction edges for the notch fillet")
         try:
             out = occ.fillet([vol], junction, [radius], removeVolume=True)
+            occ.synchronize()  # an impossible fillet can also fail here ("Could not fix wire")
         except Exception as exc:  # OCC reports failure as a generic exception
-            raise InputError(f"notch fillet of radius {geom.notch_radius} mm failed: {exc}") from None
-        occ.synchronize()
+            raise InputError(f"notch fillet of radius {geom.notch_radius} mm failed: {exc} (set a smaller "
+                             f"notch_radius; 0.3 mm builds every Table 8.4 case)") from None
         vols = [t for dim, t in out if dim == 3]
         if len(vols) != 1:
             raise InputError(f"notch fillet of radius {geom.notch_radius} mm failed")

@@ -61,13 +61,15 @@ def parameter_problem(name: str, value: float) -> str | None:
     return None
 
 
-#: the notch fillet radius (mm) of the isthmus junction: the thesis gives none (NOTES.md item 8), and its
-#: Sec. 8.4 attributes an IUV-ward skew of the isthmus jet to a sharp notch, while its jet is skewed towards
+#: the notch fillet radius (mm) of the isthmus junction: the thesis gives none (NOTES.md item 8). Its
+#: Sec. 8.4 attributes an IUV-ward skew of the isthmus jet to a sharp notch, while its jet leans towards
 #: the LPV in every case (Sec. 8.3.3, Fig. 8.9). Measured on case 2, grid 1, calibrated ends (the
-#: ``skew_toward_LPV`` of ``dv cfd``): notch 0.3 mm -0.065 (towards the IUV), 1.0 mm +0.13 (DVin_2 -0.02),
-#: 2.0 mm +0.30 with all three sample-volume sections towards the LPV: 2.0 mm, the smallest radius tried
-#: that gives the thesis' direction (docs/threed.md, "The isthmus")
-NOTCH_RADIUS_MM = 2.0
+#: ``skew_toward_LPV`` of ``dv cfd``): notch 0.3 mm -0.065 (towards the IUV), 1.0 mm +0.13, 2.0 mm +0.30
+#: (towards the LPV on all three sample-volume sections). But OCC cannot fillet the angled junctions of
+#: cases 4 and 5 above 0.5 mm (case 9 fails at 2.0 mm), so the default stays 0.3 mm, which builds every
+#: Table 8.4 case; ``--set notch_radius=2.0`` gives the thesis' jet direction where it builds
+#: (docs/threed.md, "The isthmus")
+NOTCH_RADIUS_MM = 0.3
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,8 @@ main entry points by name, each imported on first use from the module that defin
 | `bifurcation_mesh` | its second-order gmsh mesh in DOLFINx (grid levels 1-4, Table 8.5) | :func:`venosus.threed.mesh.bifurcation_mesh` |
 | `CFDConfig` | one rigid CFD run: case, grid, cycles, ramp, solver | :class:`venosus.threed.cfd.CFDConfig` |
 | `run_cfd` | run it with its lumped ends into a folder (summary.json, history.csv, figures) | :func:`venosus.threed.cfd.run` |
+| `run_wall_static` | the static analysis of the bifurcation's wall: Zc(P) tables per interface (Fig. 8.5) | :func:`venosus.threed.wall_static.run` |
+| `load_ends_calibration` | a calibration of the lumped ends (default: the packaged reference one, Sec. 8.2.2) | :func:`venosus.threed.calibration.load` |
 
 and every package above as an attribute (``venosus.thesis``, ``venosus.clinical``, ...). The 3D names need
 the optional DOLFINx and gmsh stack only when they are called (``pip install -e '.[threed]'``). The user
@@ -81,6 +83,8 @@ _ENTRY_POINTS = {
     "bifurcation_mesh": ("venosus.threed.mesh", "bifurcation_mesh"),
     "CFDConfig": ("venosus.threed.cfd", "CFDConfig"),
     "run_cfd": ("venosus.threed.cfd", "run"),
+    "run_wall_static": ("venosus.threed.wall_static", "run"),
+    "load_ends_calibration": ("venosus.threed.calibration", "load"),
 }
 
 #: the packages (and the two base modules), reachable as ``venosus.<name>`` without importing them first
@@ -105,7 +109,9 @@ if TYPE_CHECKING:  # for type checkers and the API reference; never executed
     from venosus.oned.simulation import RunResult, Simulation
     from venosus.report.write import write_outputs
     from venosus.threed.cfd import CFDConfig
+    from venosus.threed.calibration import load as load_ends_calibration
     from venosus.threed.cfd import run as run_cfd
+    from venosus.threed.wall_static import run as run_wall_static
     from venosus.threed.geometry import Bifurcation
     from venosus.threed.mesh import bifurcation_mesh
     from venosus.wall.tube import TubeGeometry, inflate

@@ -103,3 +103,24 @@ def test_the_dv_wall_is_told_from_the_main_vessel():
     lpv_c, lpv_n, lpv_r = g.faces()["LPV"]
     lpv_point = lpv_c - 1.0 * lpv_n + np.array([0.0, 0.0, lpv_r + 0.5 * H["LPV"]])
     assert is_dv_wall(g, np.array([dv_point, iuv_point, lpv_point])).tolist() == [True, False, False]
+
+
+@pytest.mark.slow
+def test_the_bifurcation_static_analysis_writes_tables_dv_cfd_can_read(tmp_path):
+    """Case 2 grid 1 at 0, 1, 2 mmHg: every face's lumen grows with pressure; at zero pressure the axial
+    pre-stretch of the incompressible wall (Delta L of Sec. 8.2.2) has narrowed each lumen below the
+    unloaded pi R^2; the tables read back for dv cfd, with Zc = rho c / A."""
+    from venosus.lumped.wave_speed import read_tables
+    from venosus.threed.geometry import Bifurcation
+    from venosus.threed.wall_static import run
+    from venosus.units import MM
+
+    geom = Bifurcation.from_case(2)
+    summary = run(MPI.COMM_WORLD, geom, 1, [0.0, 1.0, 2.0], tmp_path, log=lambda m: None)
+    assert summary["newton"]["converged"] and summary["newton"]["max_residual"] < 1e-8
+    tables = read_tables(tmp_path)
+    for face, (_, _, r_mm) in geom.faces().items():
+        t = tables[face]
+        assert np.all(np.diff(t.A) > 0) and np.all(t.c > 0)
+        assert 0.7 * np.pi * (r_mm * MM) ** 2 < t.A[0] < np.pi * (r_mm * MM) ** 2
+    assert (tmp_path / "zc.png").stat().st_size > 10_000

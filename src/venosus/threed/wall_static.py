@@ -117,14 +117,21 @@ def tube_tables(geom: Bifurcation) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 
 
 def run(comm, geom: Bifurcation, grid: int, pressures_mmHg, out, log=print) -> dict:
-    """The static analysis into ``out``: ``wave_speed_<FACE>.csv`` per interface, ``zc.png`` (Fig. 8.5)
-    and ``summary.json``; returns the summary."""
+    """The static analysis into ``out`` (created if needed): ``wave_speed_<FACE>.csv`` per interface,
+    ``zc.png`` (Fig. 8.5) and ``summary.json``; returns the summary. The isthmus is calibrated first
+    unless ``geom`` sets ``D_isthmus`` (:func:`venosus.threed.mesh.calibrated`, as ``dv cfd`` does)."""
     import json
     import time
+    from pathlib import Path
 
     from venosus.lumped.wave_speed import WaveSpeedTable
+    from venosus.threed.mesh import calibrated
 
     p = check_pressures(pressures_mmHg)
+    out = Path(out)
+    if comm.rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+    geom, _ = calibrated(comm, geom)
     rho = INPUTS.density_kg_m3
     t0 = time.perf_counter()
     wall, facts = bifurcation_wall(comm, geom, grid)

@@ -67,7 +67,7 @@ def calibrate(args) -> int:
     comm = MPI.COMM_WORLD
     base = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, fields_every=0,
                          wave_speed_table=args.wave_speed_table)
-    period = ends.EndsConfig().period
+    period = cal.INPUTS.period_s
     log = (lambda m: print(m, flush=True)) if comm.rank == 0 else (lambda m: None)
 
     def run(rc, name=None):

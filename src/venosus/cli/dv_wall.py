@@ -24,7 +24,7 @@ def _pressure_list(text: str, flag: str) -> list[float]:
 def wall_static(args) -> int:
     from mpi4py import MPI
 
-    from venosus.threed import mesh, wall_static
+    from venosus.threed import wall_static
 
     geom = geometry(args)
     grid_level(args)
@@ -33,7 +33,6 @@ def wall_static(args) -> int:
         else wall_static.PRESSURES_MMHG, "--pressures-mmhg")
     out = output_dir(args.out, files=("summary.json", "zc.png", "wave_speed_IUV.csv"))
     comm = MPI.COMM_WORLD
-    geom, _ = mesh.calibrated(comm, geom)
     res = wall_static.run(comm, geom, args.grid, p, out, log=lambda m: print(m, flush=True))
     if comm.rank == 0:
         for f, d in res["faces"].items():

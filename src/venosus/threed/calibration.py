@@ -214,16 +214,8 @@ def end_paths(ecfg, radii_m: dict[str, float]):
     :class:`venosus.threed.ends.EndsConfig`) with ``Rc_HeR = rc``; Zc at the faces' areas ``pi r^2``."""
     from venosus.threed import ends
 
-    zc = {}
-    tables = ends.read_tables(ecfg.wave_speed_table) if ecfg.wave_speed_table else {}
-    for face in ("DV", "LPV"):
-        r = radii_m[face]
-        if face in tables:
-            imp = ends.Impedance(ecfg.rho, table=tables[face])
-        else:
-            imp = ends.Impedance(ecfg.rho, ecfg.wave_speed_m_s if ecfg.wave_speed_m_s is not None
-                                 else ends.wave_speed_table(face, r))
-        zc[face] = (lambda P, imp=imp, A=math.pi * r * r: imp(P, A))
+    imp = ends.impedances(ecfg, {face: radii_m[face] for face in ("DV", "LPV")})
+    zc = {face: (lambda P, z=z, A=math.pi * radii_m[face] ** 2: z(P, A)) for face, z in imp.items()}
     p0w = ends.cycle_mean(ecfg.ivc_forcing())
     rc_ivc = INPUTS.Rc_IVC_mmHg_s_ml * MMHG_S_PER_ML
 

@@ -181,17 +181,24 @@ class Impedance:
         return lumped.characteristic_impedance(self.rho, self.wave_speed(P), self.area(P, A))
 
 
+def impedances(cfg: EndsConfig, radii_m: dict[str, float]) -> dict[str, Impedance]:
+    """The :class:`Impedance` of each face of ``radii_m``: from ``cfg.wave_speed_table``'s tables, a
+    constant ``cfg.wave_speed_m_s``, or the tube model of the face (:func:`wave_speed_table`)."""
+    tables = read_tables(cfg.wave_speed_table) if cfg.wave_speed_table else {}
+    out = {}
+    for face, r in radii_m.items():
+        if face in tables:
+            out[face] = Impedance(cfg.rho, table=tables[face])
+        else:
+            c = cfg.wave_speed_m_s if cfg.wave_speed_m_s is not None else wave_speed_table(face, r)
+            out[face] = Impedance(cfg.rho, c)
+    return out
+
+
 def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str, float]) -> dict[str, LumpedEnd]:
     """The three :class:`LumpedEnd` of the model, at rest (zero pressure and flow) at t = 0."""
     mm = MMHG
-    zc = {}
-    tables = read_tables(cfg.wave_speed_table) if cfg.wave_speed_table else {}
-    for face, r in radii_m.items():
-        if face in tables:
-            zc[face] = Impedance(cfg.rho, table=tables[face])
-        else:
-            c = cfg.wave_speed_m_s if cfg.wave_speed_m_s is not None else wave_speed_table(face, r)
-            zc[face] = Impedance(cfg.rho, c)
+    zc = impedances(cfg, radii_m)
     z0 = {k: zc[k](0.0, areas[k]) for k in zc}
 
     def ramped(t):

@@ -221,22 +221,22 @@ class StaticWall:
         return self.reports[-1] if self.reports else NewtonReport(pressure, float(self.s.value), 0, 0.0)
 
     # -- measurements ------------------------------------------------------------------------
+    def _deformed_ring(self, name: str) -> np.ndarray:
+        """The deformed positions of the inner-edge nodes of end face ``name``, from every rank."""
+        (idx, X), _, _ = self._rings[name]
+        u = self.w.sub(0).collapse().x.array.reshape(-1, 3)
+        ring = X + u[idx] if len(idx) else np.zeros((0, 3))
+        return np.unique(np.round(np.concatenate(self.mesh.comm.allgather(ring)), 12), axis=0)
+
     def lumen_area(self, name: str) -> float:
         """The lumen area (m^2) enclosed by the deformed inner edge of end face ``name``."""
-        pts, frame, exact0 = self._rings[name]
-        u = self.w.sub(0).collapse().x.array.reshape(-1, 3)
-        ring = pts[1] + u[pts[0]] if len(pts[0]) else np.zeros((0, 3))
-        comm = self.mesh.comm
-        allp = np.concatenate(comm.allgather(ring))
-        return _polygon_area(np.unique(np.round(allp, 12), axis=0), frame) * exact0
+        _, frame, exact0 = self._rings[name]
+        return _polygon_area(self._deformed_ring(name), frame) * exact0
 
     def inner_radius(self, name: str) -> float:
         """The mean deformed radius (m) of the inner edge of end face ``name`` about its centre."""
-        pts, (c, n, _, _), _ = self._rings[name]
-        u = self.w.sub(0).collapse().x.array.reshape(-1, 3)
-        ring = pts[1] + u[pts[0]] if len(pts[0]) else np.zeros((0, 3))
-        allp = np.unique(np.round(np.concatenate(self.mesh.comm.allgather(ring)), 12), axis=0)
-        d = allp - c
+        _, (c, n, _, _), _ = self._rings[name]
+        d = self._deformed_ring(name) - c
         d -= np.outer(d @ n, n)
         return float(np.mean(np.linalg.norm(d, axis=1)))
 

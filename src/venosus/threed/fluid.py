@@ -42,7 +42,13 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed import linsolve
+from venosus.threed import interface_solve, linsolve
+
+
+#: the flow solvers: the monolithic ones of :mod:`venosus.threed.linsolve`, and the pressure correction
+SOLVERS = linsolve.SOLVERS + ("projection",)
+#: the time schemes
+SCHEMES = ("be", "bdf2")
 
 
 @dataclass(frozen=True)
@@ -54,7 +60,9 @@ class FluidParams:
     rtol: float = 1e-5      # nonlinear tolerance (relative velocity update and interface residual)
     max_iter: int = 40
     quadrature_degree: int = 4
-    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU) or "krylov" (Schur split)
+    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU), "krylov" (Schur split)
+    #                         or "projection" (pressure correction, venosus.threed.projection)
+    scheme: str = "be"      # time levels: "be" (backward Euler) or "bdf2" (second order)
     ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
     ksp_max_it: int = 400   # lagged and Krylov
     jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
@@ -63,8 +71,10 @@ class FluidParams:
     newton: bool = True     # Newton linearisation of the convection; False: Picard (Oseen)
 
     def __post_init__(self):
-        if self.solver not in linsolve.SOLVERS:
-            raise InputError(f"solver {self.solver!r}: expected one of {linsolve.SOLVERS}")
+        if self.solver not in SOLVERS:
+            raise InputError(f"solver {self.solver!r}: expected one of {SOLVERS}")
+        if self.scheme not in SCHEMES:
+            raise InputError(f"time scheme {self.scheme!r}: expected one of {SCHEMES}")
         for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
             if getattr(self, name) < 1:
                 raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")
@@ -126,7 +136,11 @@ class NavierStokes:
         u, p = ufl.TrialFunctions(W)
         v, q = ufl.TestFunctions(W)
         w = self.u_k - self.u_g
-        F = (rho / self.k_dt * ufl.inner(u - self.u_n, v) * dx
+        # time levels: rho/dt (alpha u - u^h), backward Euler alpha = 1, u^h = u^n; BDF2 alpha = 3/2,
+        # u^h = 2 u^n - u^{n-1}/2 (from the second step of a constant dt on)
+        self._alpha = fem.Constant(mesh, 1.0)
+        self._uh = fem.Function(self.V)
+        F = (rho / self.k_dt * ufl.inner(self._alpha * u - self._uh, v) * dx
              + rho * ufl.inner(ufl.dot(ufl.grad(u), w), v) * dx
              + mu * ufl.inner(ufl.grad(u), ufl.grad(v)) * dx
              - p * ufl.div(v) * dx - q * ufl.div(u) * dx)
@@ -169,6 +183,7 @@ class NavierStokes:
         self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver == "lagged" else None
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
+        self._dt_old = None
         self.t = 0.0
         self.last_iterations = 0
         self.linear_iterations = 0  # Krylov iterations of the last step (all solves)
@@ -266,13 +281,19 @@ class NavierStokes:
             self.k_dt.value = dt
         names = list(self.faces)
         krylov, lagged = prm.solver == "krylov", prm.solver == "lagged"
+        dt_now = float(self.k_dt.value)
+        bdf2 = prm.scheme == "bdf2" and self._u_nm1 is not None and self._dt_old == dt_now
+        self._alpha.value = 1.5 if bdf2 else 1.0
+        un = self.u_n.x.array
+        self._uh.x.array[:] = 2.0 * un - 0.5 * self._u_nm1 if bdf2 else un
         # initial guess: linear extrapolation from the last two levels (u^n alone on the first step)
         P = np.array([self.face_pressure[k] for k in names], dtype=float)
         if self._u_nm1 is None:
-            self.u_k.x.array[:] = self.u_n.x.array
+            self.u_k.x.array[:] = un
         else:
-            self.u_k.x.array[:] = 2 * self.u_n.x.array - self._u_nm1
-            P = 2 * P - self._P_nm1
+            ratio = dt_now / self._dt_old
+            self.u_k.x.array[:] = un + ratio * (un - self._u_nm1)
+            P = P + ratio * (P - self._P_nm1)
         self.linear_iterations = 0
         refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
                    or self.last_iterations > 6)
@@ -298,25 +319,14 @@ class NavierStokes:
             self._split()
             Q0 = np.array([self._fvec[k].dot(x) for k in names])
             P3 = {k: self.mean_pressure(k) for k in names}
-            Qd = dict(zip(names, Q0))
-            coef = ends(Qd, P3)
-            a, bq = (np.array([coef[k][i] for k in names], dtype=float) for i in (0, 1))
-            r = P - (a + bq * Q0)
-            # the lumped coefficients may depend on P* (Zc(P*), Eq. 8.25): with P* ~ P, add their
-            # derivative to the interface Jacobian (finite difference of the cheap lumped side)
-            eps = 1e-4 * max(float(np.max(np.abs(P))), 1.0)
-            coef_e = ends(Qd, {k: v + eps for k, v in P3.items()})
-            dT = np.array([(coef_e[k][0] + coef_e[k][1] * q) - (coef[k][0] + coef[k][1] * q)
-                           for k, q in zip(names, Q0)]) / eps
-            J = np.eye(len(names)) - bq[:, None] * self._G - np.diag(dT)
-            dP = np.linalg.solve(J, -r)
+            dP, r = interface_solve.newton_update(ends, names, P, Q0, self._G, P3)
             for k, d in zip(names, dP):
                 x.axpy(d, self._y[k])
             P = P + dP
             self._split()
             u_old.axpy(-1.0, self.u_k.x.petsc_vec)  # la.norm: PETSc caches norms of array-modified vectors
             res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
-            res_c = float(np.max(np.abs(r))) / max(float(np.max(np.abs(P))), 1e-3)
+            res_c = float(np.max(np.abs(r))) / interface_solve.residual_scale(P)
             u_old.destroy()
             if not (np.isfinite(res_u) and np.isfinite(res_c)):
                 raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
@@ -329,6 +339,7 @@ class NavierStokes:
                 f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
                 iterations=prm.max_iter, residual=max(res_u, res_c))
         self._u_nm1 = self.u_n.x.array.copy()
+        self._dt_old = dt_now
         self._P_nm1 = np.array([self.face_pressure[k] for k in names], dtype=float)
         self.face_pressure = dict(zip(names, P.tolist()))
         self._steps_since_G += 1
@@ -336,3 +347,14 @@ class NavierStokes:
         self.t += float(self.k_dt.value)
         self.last_iterations = it
         return it
+
+
+def make(mesh, facet_tags, faces: dict[str, int], wall: int, params: FluidParams = FluidParams(),
+         outlets: tuple[str, ...] = (), no_tangential: tuple[str, ...] = ()):
+    """The flow solver ``params.solver`` names: :class:`NavierStokes` (monolithic) or
+    :class:`venosus.threed.projection.PressureCorrection`; both take the same arguments."""
+    if params.solver == "projection":
+        from venosus.threed.projection import PressureCorrection
+
+        return PressureCorrection(mesh, facet_tags, faces, wall, params, outlets, no_tangential)
+    return NavierStokes(mesh, facet_tags, faces, wall, params, outlets, no_tangential)

@@ -118,11 +118,11 @@ def womersley_profile(case: PipeCase, r, t):
 def _solver(comm, case: PipeCase, params):
     from venosus import lumped
     from venosus.threed.coupling import LumpedEnd
-    from venosus.threed.fluid import NavierStokes
+    from venosus.threed import fluid
     from venosus.threed.post import Section, SectionSampler
 
     data = pipe_mesh(comm, case)
-    ns = NavierStokes(data.mesh, data.facet_tags, {"in": TAG_IN, "out": TAG_OUT}, TAG_WALL, params,
+    ns = fluid.make(data.mesh, data.facet_tags, {"in": TAG_IN, "out": TAG_OUT}, TAG_WALL, params,
                       outlets=("out",), no_tangential=("in", "out"))
     block = lumped.Resistance(R=case.R_out)
     end = LumpedEnd(block, block.steady_state(0.0))
@@ -131,14 +131,14 @@ def _solver(comm, case: PipeCase, params):
 
 
 def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 1e-8, max_steps: int = 100,
-               solver: str = "direct") -> dict:
+               solver: str = "direct", scheme: str = "be") -> dict:
     """March to the steady state; return the summary (computed, exact and relative errors)."""
     from dolfinx import la
 
     from venosus.errors import ConvergenceError
     from venosus.threed.fluid import FluidParams
 
-    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver)
+    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver, scheme=scheme)
     data, ns, end, mid = _solver(comm, case, params)
     change = np.inf
     for n in range(max_steps):
@@ -166,7 +166,7 @@ def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 
 
 
 def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80, periods: float = 1.0,
-                  solver: str = "direct") -> dict:
+                  solver: str = "direct", scheme: str = "be") -> dict:
     """Start from the exact periodic solution at t = 0 and integrate ``periods`` periods; compare
     Q, dp and h(t) with the exact ones, and the mid-section profile u(r) at the last step with the
     Womersley profile. ``err_h`` is the max-norm of h(t) - h_exact(t) relative to the mean of h_exact;
@@ -175,12 +175,15 @@ def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80,
     from venosus.threed.fluid import FluidParams
 
     dt = case.period / steps_per_period
-    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver)
+    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver, scheme=scheme)
     data, ns, end, mid = _solver(comm, case, params)
     ns.u_n.interpolate(lambda x: np.vstack([womersley_profile(case, np.hypot(x[1], x[2]), 0.0),
                                             0 * x[0], 0 * x[0]]))
     q0, _, dp0 = womersley(case, 0.0)
     end.state = end.block.steady_state(0.0).__class__(p=case.R_out * q0, q=q0, p_out=0.0)
+    p_in0 = case.P_in  # P_in(0): the exact pressure is linear along the tube (no convection)
+    ns.p_k.interpolate(lambda x: p_in0 - dp0 * x[0] / case.L)
+    ns.face_pressure = {"in": p_in0, "out": p_in0 - float(dp0)}
     t, Q, dp, h = [], [], [], []
     for n in range(int(round(periods * steps_per_period))):
         t_new = ns.t + dt

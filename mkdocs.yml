@@ -29,6 +29,7 @@ nav:
       - Fetal run outputs: fetal_report.md
       - Clinical indices and Doppler: doppler.md
       - 3D DV bifurcation: threed.md
+      - Partitioned FSI coupling: coupling.md
   - API reference:
       - Overview: api/index.md
       - venosus.units: api/units.md
@@ -42,6 +43,7 @@ nav:
       - venosus.fitting: api/fitting.md
       - venosus.oned: api/oned.md
       - venosus.threed: api/threed.md
+      - venosus.coupling: api/coupling.md
       - venosus.fetal: api/fetal.md
       - venosus.sweep: api/sweep.md
       - venosus.report: api/report.md

@@ -31,9 +31,11 @@ from scipy.linalg import solve_triangular
 from venosus.coupling._checks import count, positive
 from venosus.errors import InputError
 
-#: default filter threshold: a column is dropped when the part of it orthogonal to the newer columns is
-#: smaller than this fraction of its length (measured on the 1D tube, docs/coupling.md: 1e-12 to 1e-6
-#: give the same iteration counts there; larger values throw away useful old columns)
+#: default filter threshold: a column is dropped when the part of it outside the newer columns is smaller
+#: than this fraction of its length. Measured on the 1D tube (120 steps, docs/coupling.md): mean iterations
+#: per step for epsilon = 1e-10 / 1e-8 / 1e-6 / 1e-4 / 1e-2: q = 5: 6.84 / 6.88 / 6.58 / 7.22 / 9.24;
+#: q = 10: 5.98 / 5.27 / 5.21 / 5.90 / 7.31; q = 20: 5.97 / 5.13 / 4.77 / 5.17 / 5.95; with 1e-12 the runs
+#: with q = 10 and 20 fail (nearly dependent old columns make the step wild)
 EPSILON = 1e-6
 
 

@@ -31,6 +31,7 @@ m/s``; the inlet pulse (:class:`PressurePulse`) is that benchmark's 10 mmHg for 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -162,7 +163,8 @@ class TubeFlow:
     :meth:`finalise_step`, :attr:`pressure`, :attr:`velocity` (faces) and :attr:`area` are the step's.
     """
 
-    def __init__(self, params: TubeParameters | None = None, inlet_pressure=None, newton_tol: float = 1e-10,
+    def __init__(self, params: TubeParameters | None = None, inlet_pressure: Callable[[float], float] | None = None,
+                 newton_tol: float = 1e-10,
                  newton_max: int = 20):
         self.params = P = TubeParameters() if params is None else params
         self.inlet_pressure = PressurePulse(p_ref=P.p_ref) if inlet_pressure is None else inlet_pressure

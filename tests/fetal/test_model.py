@@ -7,6 +7,7 @@ from tests.conftest import read_table
 from tests.fetal.circuit_estimate import estimate
 from venosus.errors import InputError
 from venosus.fetal.case import FetalCase
+from venosus.fetal.ends import UNCALIBRATED
 from venosus.fetal.gestation import scale_case
 from venosus.fetal.outputs import last_cycle, thesis_reference
 from venosus.fetal.run import run_case
@@ -25,8 +26,10 @@ def raised_a():
 
 
 def test_reference_inputs_match_the_thesis_tables():
+    """Every input is the thesis' (the spec tables); Rc_HeR on the uncalibrated ends only: the default
+    case has the reference-case calibration (tests/fetal/test_calibration.py)."""
     rows = {r["name"]: float(r["value"]) for r in read_table("table_8_1_to_8_3_dv_model_inputs.csv")}
-    c = FetalCase()
+    c = FetalCase().with_ends(UNCALIBRATED)
     pairs = {"L0_LPV": c.L_LPV_mm, "L0_DV": c.L_DV_mm, "L0_IUV": c.L_IUV_mm, "D_over_H_LPV": c.DH_LPV,
              "D_over_H_DV_isthmus": c.DH_DVin, "D_over_H_DV_outlet": c.DH_DVout, "D_over_H_IUV": c.DH_IUV,
              "c1_LPV_IUV": c.c1_IUV_Pa, "k1_LPV_IUV": c.k1_IUV_Pa, "k2_LPV_IUV": c.k2_IUV,
@@ -89,8 +92,10 @@ def test_reference_outputs_match_the_circuit_estimate(reference):
     for key, rel in CIRCUIT_REL.items():
         assert o[key] == pytest.approx(est[key], rel=rel), (key, o[key], est[key])
     assert o["p_UV_mmHg"] == pytest.approx(est["p_UV_mmHg"], abs=0.1)
-    # the series impedance of the IVC end: Zc Q_DV, with Zc = rho c / A from the tube's Bramwell-Hill c
-    assert est["c_DVout_m_s"] == pytest.approx(2.8, abs=0.1)  # docs/fetal.md: 2.7-2.8 m/s
+    # the series impedance of the IVC end: Zc Q_DV, with Zc = rho c / A from the tube's Bramwell-Hill c,
+    # docs/fetal.md: 3.4 m/s at the calibrated ends' 7 mmHg, 2.8 m/s at Table 8.3's 5.3 mmHg
+    assert est["c_DVout_m_s"] == pytest.approx(3.4, abs=0.1)
+    assert estimate(FetalCase().with_ends(UNCALIBRATED))["c_DVout_m_s"] == pytest.approx(2.8, abs=0.1)
     # Sec. 2.1.2 / 7.1: cordocentesis UV pressures 1-11 mmHg, mean 6 (6.5 mmHg at term)
     assert 1.0 < o["p_UV_mmHg"] < 11.0
     # continuity, Eq. 8.7: Vmax_DV / Vmax_IUV = (Q_DV / Q_IUV) (h_IUV / h_DV) (D_IUV / D_DV)^2
@@ -200,12 +205,24 @@ def test_thesis_case_of_the_scenarios_and_its_range():
 
 def test_regression_guard_reference_case(reference):
     """A regression guard, not a validation: pins the reference-case outputs quoted in docs/fetal.md
-    (the model's own output when they were written, within 2 %) so that an unintended change shows.
-    The comparison with what the model is meant to meet is
-    :func:`test_reference_case_meets_table_8_4_case_2` (thesis Table 8.4, case 2 FSI)."""
+    (the model's own output on the packaged ends calibration when they were written, within 2 %) so
+    that an unintended change shows. The comparison with what the model is meant to meet is
+    :func:`test_reference_case_meets_table_8_4_case_2` (thesis Table 8.4, case 2 FSI); the split's
+    independent reference is the calibration target (tests/fetal/test_calibration.py)."""
     o = reference.outputs
-    expected = {"Qsplit_DV_IUV": 0.415, "Vmax_DVin_cm_s": 48.1, "PIV_DVin": 0.662, "p_UV_mmHg": 6.62,
-                "D_DVin_mm": 1.60, "D_LPV_mm": 3.5, "D_IUV_mm": 6.1}
+    expected = {"Qsplit_DV_IUV": 0.559, "Vmax_DVin_cm_s": 65.6, "PIV_DVin": 0.432, "p_UV_mmHg": 8.92,
+                "portocaval_gradient_mmHg": 6.46, "D_DVin_mm": 1.60, "D_LPV_mm": 3.5, "D_IUV_mm": 6.1}
+    for key, value in expected.items():
+        assert o[key] == pytest.approx(value, rel=0.02), key
+
+
+def test_regression_guard_uncalibrated_reference_case():
+    """A regression guard, not a validation: the reference case on Table 8.3's raw ends (Rc_HeR 0.16
+    mmHg s/ml, ``--uncalibrated``) still gives what docs/fetal.md quotes for it (within 2 %)."""
+    case = FetalCase().with_ends(UNCALIBRATED)
+    assert case.Rc_HeR_mmHg_s_ml == 0.16 and case.ends_calibration == "uncalibrated"
+    o = run_case(case).outputs
+    expected = {"Qsplit_DV_IUV": 0.415, "Vmax_DVin_cm_s": 48.5, "PIV_DVin": 0.660, "p_UV_mmHg": 6.64}
     for key, value in expected.items():
         assert o[key] == pytest.approx(value, rel=0.02), key
 
@@ -221,19 +238,18 @@ def test_regression_guard_reference_case(reference):
 THESIS_TOLERANCE = {"Qsplit_DV_IUV": 0.06, "Q_DV_over_Q_UV": 0.06 * 96.7 / 205.2, "Vmax_DVin_cm_s": 4.0,
                     "Vmax_DVout_cm_s": 2.0, "Vmean_DVin_cm_s": 3.0, "Vmean_DVout_cm_s": 1.0, "PIV_DVin": 0.05,
                     "PIV_DVout": 0.09, "DPI_DVin": 0.03, "DPI_DVout": 0.01}
-ISSUE = "the 1D series impedance rho c/A of the matched Windkessel ends sets the split (docs/fetal.md); issue 11"
-#: measured on the reference case (run_case(FetalCase()), this checkout): model vs thesis
-GAPS = {"Qsplit_DV_IUV": f"split 0.415 vs 0.56 +/- 0.06: {ISSUE}",
-        "Q_DV_over_Q_UV": f"Q_DV/Q_UV 0.196 vs 0.264 +/- 0.028 (Haugen): the split's gap; {ISSUE}",
-        "Vmax_DVin_cm_s": f"Vmax_DVin 48.1 vs 65 +/- 4 cm/s: 40.1 ml/min through the DV instead of 54; {ISSUE}",
-        "Vmax_DVout_cm_s": f"Vmax_DVout 37.0 vs 51 +/- 2 cm/s: the DV flow; {ISSUE}",
-        "Vmean_DVin_cm_s": f"Vmean_DVin 33.2 vs 45 +/- 3 cm/s: the DV flow; {ISSUE}",
-        "Vmean_DVout_cm_s": f"Vmean_DVout 12.6 vs 17 +/- 1 cm/s: the DV flow; {ISSUE}",
-        "PIV_DVin": "PIV_DVin 0.662 vs 0.52 +/- 0.05: the constructed IVC waveform (Fig. 8.7 lost) and the "
-                    "1D ends; docs/fetal.md",
-        "DPI_DVin": "DPI_DVin 0.0084 vs 0.07 +/- 0.03: the Table 8.2 DV tube law is stiff at 5-6 mmHg; the "
+#: measured on the reference case (run_case(FetalCase()), the packaged ends calibration, this checkout):
+#: model vs thesis. The calibration closed the split, Q_DV/Q_UV and the four DV velocities (54.1 ml/min
+#: through the DV: Vmax_DVin 65.6, Vmax_DVout 50.0, Vmean_DVin 45.2, Vmean_DVout 17.0 cm/s); it opened
+#: PIV_DVout (0.651 on Table 8.3's ends, within 0.61 +/- 0.09).
+GAPS = {"PIV_DVin": "PIV_DVin 0.432 vs 0.52 +/- 0.05: the IVC pulsation's flow through the DV's Zc (c 3.4 m/s at "
+                    "the calibrated 7 mmHg) over the calibrated mean flow; the constructed IVC waveform (Fig. 8.7 "
+                    "lost); docs/fetal.md",
+        "PIV_DVout": "PIV_DVout 0.426 vs 0.61 +/- 0.09: as PIV_DVin (the 1D DV carries the same flow pulsation to "
+                     "its outlet); docs/fetal.md",
+        "DPI_DVin": "DPI_DVin 0.0065 vs 0.07 +/- 0.03: the Table 8.2 DV tube law is stiff at 7-8 mmHg; the "
                     "FSI wall is a 3D shell with end constraints (docs/fetal.md)",
-        "DPI_DVout": "DPI_DVout 0.0095 vs 0.07 +/- 0.01: the stiff DV tube law (docs/fetal.md)"}
+        "DPI_DVout": "DPI_DVout 0.0062 vs 0.07 +/- 0.01: the stiff DV tube law (docs/fetal.md)"}
 
 
 @pytest.mark.parametrize("key", [pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=GAPS[k]))

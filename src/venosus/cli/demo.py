@@ -4,6 +4,8 @@ Runs a fetal venous-return scenario (default: the thesis reference case, Table 8
 state, prints its clinical outputs next to the values of its thesis Table 8.4 row (``thesis_case``;
 model only for a scenario that is not a Table 8.4 case) and writes ``summary.json``,
 ``histories.csv``, the figures and a self-contained ``report.html`` (:mod:`venosus.report.write`).
+The lumped ends are the packaged reference calibration (``--ends FILE``: another one,
+``--uncalibrated``: Table 8.3's raw Rc_HeR; :mod:`venosus.fetal.ends`).
 """
 
 from __future__ import annotations
@@ -22,6 +24,9 @@ def register(sub) -> None:
                    help="built-in scenario name or scenario YAML file (default: reference; "
                         "see 'venosus fetal list')")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    from venosus.cli.fetal import ends_options
+
+    ends_options(p)
     p.set_defaults(func=cmd_demo)
 
 
@@ -72,14 +77,15 @@ def summary_table(fres):
 
 
 def cmd_demo(args) -> int:
-    from venosus.cli.fetal import run_and_write
+    from venosus.cli.fetal import base_case, describe_ends, run_and_write
     from venosus.fetal.scenarios import load_scenario
     from venosus.io.outputs import output_dir
     from venosus.report.write import OUTPUT_FILES
 
     t0 = time.perf_counter()
+    base = base_case(args)
     out = output_dir(args.out, files=OUTPUT_FILES)
-    case = load_scenario(args.scenario)
+    case = load_scenario(args.scenario, base)
     console = _console()
     show = not args.no_progress and sys.stderr.isatty()
     fres, paths = run_and_write(case, out, args.scenario, show, _console(stderr=True) if show else None)
@@ -92,6 +98,7 @@ def cmd_demo(args) -> int:
         console.print(why, highlight=False)
     console.print(f"{case.name}: periodic state after {o['cycles']} cycles, "
                   f"{o['calibration_iterations']} calibration pass(es), {fres.wall_time_s:.1f} s wall time")
+    console.print(describe_ends(case), highlight=False)
     console.print(summary_table(fres))
     console.print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - t0:.1f} s in all; "
                   f"open {paths['report']} in a browser (works offline)")

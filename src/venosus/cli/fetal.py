@@ -1,4 +1,5 @@
-"""``venosus fetal``: run a scenario of the fetal venous-return model, list scenarios, sweep."""
+"""``venosus fetal``: run a scenario of the fetal venous-return model, list scenarios, calibrate the
+lumped ends, sweep."""
 
 from __future__ import annotations
 
@@ -14,9 +15,20 @@ def register(sub) -> None:
     run.add_argument("--out", type=Path, required=True, metavar="DIR",
                      help="output folder (summary.json, histories.csv, figures, report.html)")
     run.add_argument("--no-progress", action="store_true", help="no progress line")
+    ends_options(run)
     run.set_defaults(func=cmd_run)
     ls = s.add_parser("list", help="list the built-in scenarios")
     ls.set_defaults(func=cmd_list)
+    cal = s.add_parser("calibrate", help="the reference-case calibration of the lumped ends: Rc_HeR for the "
+                       "measured flow split (Sec. 8.2.2)",
+                       description="Adjusts the HeR Windkessel resistance Rc_HeR of the reference case until its "
+                                   "1D run gives the target split Q_DV/Q_IUV (within 0.005), and writes the "
+                                   "calibration (every run) as JSON for --ends FILE.")
+    cal.add_argument("--target-split", type=float, default=None, metavar="S",
+                     help="Q_DV/Q_IUV to reach (default: Haugen's measured 54.2/96.7 = 0.5605)")
+    cal.add_argument("--out", type=Path, default=Path("fetal_ends.json"), metavar="FILE",
+                     help="the calibration file to write (default: fetal_ends.json)")
+    cal.set_defaults(func=cmd_calibrate)
     try:
         from venosus.sweep.runner import register_sweep
     except ModuleNotFoundError as exc:
@@ -24,6 +36,62 @@ def register(sub) -> None:
             raise
     else:
         register_sweep(s)
+
+
+def ends_options(parser) -> None:
+    """``--ends FILE`` and ``--uncalibrated``: the lumped ends a run starts from (default: the packaged
+    reference calibration, :data:`venosus.fetal.ends.REFERENCE`)."""
+    parser.add_argument("--ends", metavar="FILE", default=None,
+                        help="a calibration of the lumped ends ('venosus fetal calibrate --out FILE'; default: "
+                             "the packaged reference calibration)")
+    parser.add_argument("--uncalibrated", action="store_true",
+                        help="the raw Table 8.3 ends (Rc_HeR 0.16 mmHg s/ml), without the reference-case calibration")
+
+
+def base_case(args):
+    """The reference case on the ends that ``--ends`` / ``--uncalibrated`` choose (what scenarios start from)."""
+    from venosus.fetal.case import FetalCase
+    from venosus.fetal.ends import choose_ends
+
+    return FetalCase().with_ends(choose_ends(args.ends, args.uncalibrated))
+
+
+def describe_ends(case) -> str:
+    """Which ends a case runs on, one line: the calibration file (or uncalibrated) and its Rc_HeR."""
+    from venosus.fetal.ends import REFERENCE, UNCALIBRATED_SOURCE
+
+    where = ("Table 8.3, uncalibrated" if case.ends_calibration == UNCALIBRATED_SOURCE
+             else f"calibrated, {case.ends_calibration}")
+    note = ""
+    if case.ends_calibration == REFERENCE.source and case.Rc_HeR_mmHg_s_ml != REFERENCE.Rc_HeR_mmHg_s_ml:
+        note = f"; the scenario changed it from {REFERENCE.Rc_HeR_mmHg_s_ml:.4g}"
+    return f"lumped ends: Rc_HeR = {case.Rc_HeR_mmHg_s_ml:.4g} mmHg s/ml ({where}{note})"
+
+
+def cmd_calibrate(args) -> int:
+    from venosus.errors import ComputationError
+    from venosus.fetal import calibration as cal
+    from venosus.io.outputs import output_file, written
+
+    target = cal.TARGET_SPLIT if args.target_split is None else cal.check_target(args.target_split)
+    out = output_file(args.out)
+    print(f"fetal calibration of Rc_HeR for the split Q_DV/Q_IUV = {target:.4f} (+/- {cal.TOLERANCE}), "
+          f"starting from Table 8.3's {cal.INPUTS.Rc_HeR_mmHg_s_ml} mmHg s/ml", flush=True)
+    try:
+        rec = cal.calibrate(target=target, log=lambda line: print(line, flush=True))
+    except ComputationError as err:
+        if err.partial is None:
+            raise
+        with written(out):
+            cal.write(out, err.partial)
+        raise type(err)(f"{err}; every run measured is in {out} (\"converged\": false)") from None
+    with written(out):
+        cal.write(out, rec)
+    print(f"calibrated: Rc_HeR = {rec.Rc_HeR_mmHg_s_ml:.4g} mmHg s/ml (Table 8.3: "
+          f"{rec.table_8_3_Rc_HeR_mmHg_s_ml:g}), split {rec.split:.4f} (target {target:.4f}) after "
+          f"{rec.iterations} runs, {rec.wall_time_s:.0f} s; written to {out}; use it with: venosus fetal run "
+          f"SCENARIO --ends {out}", flush=True)
+    return 0
 
 
 def cmd_list(args) -> int:
@@ -85,8 +153,10 @@ def cmd_run(args) -> int:
     from venosus.io.outputs import output_dir
     from venosus.report.write import OUTPUT_FILES
 
+    base = base_case(args)
     out = output_dir(args.out, files=OUTPUT_FILES)
-    case = load_scenario(args.scenario)
+    case = load_scenario(args.scenario, base)
+    print(describe_ends(case), flush=True)
     res, paths = run_and_write(case, out, args.scenario, not args.no_progress and sys.stderr.isatty())
     o = res.outputs
     print(f"{case.name}: periodic after {o['cycles']} cycles ({res.wall_time_s:.1f} s wall time); "

@@ -3,7 +3,11 @@
 :class:`FetalCase` holds every input of the 36-week reference case (thesis Tables 8.1-8.4, case 2,
 and Sec. 8.2.2); a scenario changes named fields. Field names carry their unit (``_mm``, ``_mmHg``,
 ``_ml_min``...); :mod:`venosus.fetal.network` converts them to SI when it builds the 1D model. The
-defaults are read from :mod:`venosus.thesis`.
+defaults are read from :mod:`venosus.thesis`, except one: ``Rc_HeR_mmHg_s_ml``, the HeR Windkessel's
+resistance, is the reference-case calibration of the lumped ends (Sec. 8.2.2, last paragraph of
+"Lumped models"), the packaged file :data:`venosus.fetal.ends.REFERENCE` read once at import;
+``ends_calibration`` names it. :meth:`FetalCase.with_ends` puts another calibration (``--ends FILE``)
+or Table 8.3's raw value (:data:`venosus.fetal.ends.UNCALIBRATED`, ``--uncalibrated``) in its place.
 """
 
 from __future__ import annotations
@@ -12,6 +16,8 @@ import dataclasses
 from dataclasses import dataclass, fields
 
 from venosus.errors import InputError
+from venosus.fetal.ends import REFERENCE as _ENDS
+from venosus.fetal.ends import RC_HER_MAX, EndsCalibration
 from venosus.io.schema import Section, check_number
 from venosus.lumped.forcing import IVCForcing
 from venosus.thesis import INPUTS as _T
@@ -52,11 +58,11 @@ class FetalCase:
     c1_DV_Pa: float = _T.c1_DV_Pa
     k1_DV_Pa: float = _T.k1_DV_Pa
     k2_DV: float = _T.k2_DV
-    # lumped ends (Table 8.3, Sec. 8.2.2, Eq. 8.22)
+    # lumped ends (Table 8.3, Sec. 8.2.2, Eq. 8.22); Rc_HeR: the reference-case calibration (venosus.fetal.ends)
     C_UV_ml_mmHg: float = _T.C_UV_ml_mmHg
     Rc_IVC_mmHg_s_ml: float = _T.Rc_IVC_mmHg_s_ml
     C_IVC_ml_mmHg: float = _T.C_IVC_ml_mmHg
-    Rc_HeR_mmHg_s_ml: float = _T.Rc_HeR_mmHg_s_ml
+    Rc_HeR_mmHg_s_ml: float = _ENDS.Rc_HeR_mmHg_s_ml
     C_HeR_ml_mmHg: float = _T.C_HeR_ml_mmHg
     P0_IVC_mmHg: float = _T.P0_IVC_mmHg
     P0_HeR_mmHg: float = _T.P0_HeR_mmHg
@@ -77,13 +83,22 @@ class FetalCase:
     viscosity_cP: float = _T.viscosity_cP
     # the row of thesis Table 8.4 (FSI) that reports compare with; 0: none (not a Table 8.4 case)
     thesis_case: int = 2
-    # numerics (choices: 4 nodes per mm resolve the 2 mm sample volume; periodic to 1e-3 mmHg)
+    # the ends calibration the case's Rc_HeR starts from: its file, or "uncalibrated" (Table 8.3); a
+    # scenario may scale that value (gestational age, scale:) or set its own (parameters:)
+    ends_calibration: str = _ENDS.source
+    # numerics (choices: 4 nodes per mm resolve the 2 mm sample volume; periodic to 1e-3 mmHg; 60 cycles:
+    # the calibrated HeR Windkessel decays over about 17 periods, the reference case takes 17 cycles from
+    # venosus.fetal.network.initial_pressure, uv_model cord 38, raised_liver_resistance 24 + 20)
     nodes_per_mm: float = 4.0
-    max_cycles: int = 40
+    max_cycles: int = 60
     tolerance_mmHg: float = 1e-3
 
     def replace(self, **changes) -> FetalCase:
         return dataclasses.replace(self, **changes)
+
+    def with_ends(self, ends: EndsCalibration) -> FetalCase:
+        """This case on other lumped ends: ``Rc_HeR_mmHg_s_ml`` and ``ends_calibration`` from ``ends``."""
+        return dataclasses.replace(self, Rc_HeR_mmHg_s_ml=ends.Rc_HeR_mmHg_s_ml, ends_calibration=ends.source)
 
     def ivc_forcing(self) -> IVCForcing:
         """The IVC reservoir pressure P0W(t) of Eq. 8.22 for this case (SI, callable)."""
@@ -96,7 +111,10 @@ class FetalCase:
         return self.Q_UV_ml_min - self.Q_HeL_ml_min
 
 
-_STRINGS = {"name", "ivc_waveform", "uv_model"}
+_STRINGS = {"name", "ivc_waveform", "uv_model", "ends_calibration"}
+#: fields a scenario cannot set: the command line chooses the ends (--ends FILE, --uncalibrated)
+_NOT_IN_SCENARIOS = {"ends_calibration": "it is chosen on the command line (--ends FILE, --uncalibrated) or "
+                                         "with FetalCase.with_ends; set Rc_HeR_mmHg_s_ml itself instead"}
 _INTS = {"max_cycles", "thesis_case"}
 #: integer fields -> (lowest, highest) allowed value
 _INT_RANGES = {"max_cycles": (2, 500), "thesis_case": (0, 9)}  # periodicity needs two cycles
@@ -115,7 +133,7 @@ FIELD_RANGES = {
     "c1_IUV_Pa": (0.0, 1e6, True), "k1_IUV_Pa": (0.0, 1e6, True), "k2_IUV": (0.0, 100.0, True),
     "c1_DV_Pa": (0.0, 1e6, True), "k1_DV_Pa": (0.0, 1e6, True), "k2_DV": (0.0, 100.0, True),
     "C_UV_ml_mmHg": (0.0, 100.0, True), "C_IVC_ml_mmHg": (0.0, 100.0, True), "C_HeR_ml_mmHg": (0.0, 100.0, True),
-    "Rc_IVC_mmHg_s_ml": (0.0, 100.0, True), "Rc_HeR_mmHg_s_ml": (0.0, 100.0, True),
+    "Rc_IVC_mmHg_s_ml": (0.0, 100.0, True), "Rc_HeR_mmHg_s_ml": (0.0, RC_HER_MAX, True),
     "P0_IVC_mmHg": (0.0, 30.0, False), "P0_HeR_mmHg": (0.0, 30.0, False), "PA_IVC_mmHg": (0.0, 30.0, False),
     "A_wave_extra_mmHg": (0.0, 30.0, False), "period_s": (0.2, 2.0, False), "cord_length_mm": (10.0, 1500.0, False),
     "density_kg_m3": (900.0, 1200.0, False), "viscosity_cP": (0.5, 20.0, False),
@@ -167,6 +185,8 @@ def case_from_mapping(data, source: str, base: FetalCase | None = None) -> Fetal
 
             raise InputError(f"{source}: parameters.{key}: unknown parameter{suggest(key, FIELD_NAMES)}")
         value = s.raw(key)
+        if key in _NOT_IN_SCENARIOS:
+            raise InputError(f"{source}: parameters.{key}: not a scenario parameter: {_NOT_IN_SCENARIOS[key]}")
         if key == "gestational_age_weeks" and value != base.gestational_age_weeks:
             raise InputError(f"{source}: parameters.gestational_age_weeks: {value!r} would only relabel the "
                              f"{base.gestational_age_weeks:g}-week case; give the scenario's top-level "

@@ -1,9 +1,12 @@
 """Running a fetal case: calibrate the unloaded geometry, run to periodic state, report.
 
 The Table 8.4 diameters are loaded, time-averaged diameters, but a wall law needs the unloaded
-reference area. :func:`run_case` therefore builds the network from estimated mean pressures, runs it
-to periodic state, takes each vessel's cycle-mean pressure at its midpoint and rebuilds, until the
-cycle-mean diameters match the targets (``calibration_tol``, relative); every iteration is reported.
+reference area. :func:`run_case` therefore builds the network from estimated mean pressures (the
+lumped circuit's mean-flow balance, :func:`venosus.fetal.network.mean_balance`), runs it to periodic
+state, takes each vessel's cycle-mean pressure at its midpoint and rebuilds, until the cycle-mean
+diameters match the targets (``calibration_tol``, relative); every iteration is reported. Each pass
+starts from a uniform pressure near the slow HeR Windkessel's mean
+(:func:`venosus.fetal.network.initial_pressure`, from the estimate, then from the previous pass).
 
 Progress: a pass stops as soon as the cycle-to-cycle pressure change falls below ``tolerance_mmHg``
 (usually well before ``max_cycles``), and the number of passes is not known in advance, so
@@ -19,7 +22,7 @@ import numpy as np
 
 from venosus.errors import ConvergenceError
 from venosus.fetal.case import FetalCase, check_case
-from venosus.fetal.network import build_network, first_estimate, vessel_specs
+from venosus.fetal.network import build_network, initial_pressure, mean_balance, vessel_specs
 from venosus.fetal.outputs import clinical_outputs, dv_waveform_features, last_cycle
 from venosus.oned.simulation import RunResult, Simulation
 from venosus.units import MMHG
@@ -80,6 +83,11 @@ def _mean_pressures(result: RunResult, case: FetalCase, names) -> dict[str, floa
     return out
 
 
+def _cycle_mean(result: RunResult, case: FetalCase, probe: str, key: str) -> float:
+    t, c = last_cycle(result.t, {key: result.probes[probe][key]}, case.period_s)
+    return float(np.mean(c[key]))
+
+
 def _diameter_errors(result: RunResult, case: FetalCase) -> dict[str, float]:
     """Relative error of the cycle-mean diameter at each vessel's midpoint against its target."""
     errs = {}
@@ -98,10 +106,11 @@ def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalRes
     check_case(case, case.name)
     t0 = time.perf_counter()
     names = [s.name for s in vessel_specs(case)]
-    p_mean = first_estimate(case)
+    first = mean_balance(case)  # the first estimate: the lumped circuit's mean-flow balance
+    p_mean, p_init = first.p, initial_pressure(case, first.q_lpv, first.p_uv)
     history = []
     for it in range(CALIBRATION_MAXIT if calibrate else 1):
-        net, opts = build_network(case, p_mean)
+        net, opts = build_network(case, p_mean, p_init)
         sim = Simulation(net, opts)
         res = sim.run(cycles=case.max_cycles, progress=_pass_progress(progress, case, history))
         errs = _diameter_errors(res, case)
@@ -119,6 +128,7 @@ def run_case(case: FetalCase, progress=None, calibrate: bool = True) -> FetalRes
         if not calibrate or worst < CALIBRATION_TOL:
             break
         p_mean = _mean_pressures(res, case, names)
+        p_init = initial_pressure(case, _cycle_mean(res, case, "LPV", "q"), _cycle_mean(res, case, "IUV_in", "p"))
     else:
         raise ConvergenceError(f"fetal case '{case.name}': the geometry calibration did not reach "
                                f"{CALIBRATION_TOL:g} in {CALIBRATION_MAXIT} iterations (diameter error "

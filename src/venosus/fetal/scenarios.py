@@ -12,6 +12,11 @@ A scenario file::
 
 Built-in scenarios live in ``venosus/data/scenarios/`` and are named by file stem
 (``venosus fetal run case6`` or ``venosus fetal run path/to/file.yaml``).
+
+A scenario starts from ``base`` (default :class:`~venosus.fetal.case.FetalCase`, the reference case on
+the packaged ends calibration; ``FetalCase().with_ends(...)`` for ``--ends FILE`` / ``--uncalibrated``).
+So the calibrated ``Rc_HeR`` is what a scenario's gestational scaling (``Rc / W``) and ``scale:``
+multiply, and a scenario whose ``parameters:`` give ``Rc_HeR_mmHg_s_ml`` keeps that value.
 """
 
 from __future__ import annotations
@@ -31,24 +36,27 @@ def builtin_names() -> list[str]:
     return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".yaml"))
 
 
-def load_scenario(ref: str) -> FetalCase:
-    """A case from a scenario file path or a built-in scenario name."""
+def load_scenario(ref: str, base: FetalCase | None = None) -> FetalCase:
+    """A case from a scenario file path or a built-in scenario name, built on ``base`` (default:
+    ``FetalCase()``, the reference case on the packaged ends calibration)."""
     from venosus.io.yaml_file import load_yaml
 
     path = Path(ref)
     if path.suffix in (".yaml", ".yml") or path.exists():
-        return scenario_case(load_yaml(path, "scenario file"), str(path), path.parent)
+        return scenario_case(load_yaml(path, "scenario file"), str(path), path.parent, base)
     names = builtin_names()
     if ref not in names:
         raise InputError(f"scenario '{ref}': no such file or built-in scenario{suggest(ref, names)} "
                          f"(built-in: {', '.join(names)})")
     builtin = Path(str(resources.files("venosus").joinpath(f"data/scenarios/{ref}.yaml")))
-    return scenario_case(load_yaml(builtin, "scenario file"), f"built-in scenario '{ref}'", None)
+    return scenario_case(load_yaml(builtin, "scenario file"), f"built-in scenario '{ref}'", None, base)
 
 
-def scenario_case(data, source: str, base_dir: Path | None = None) -> FetalCase:
+def scenario_case(data, source: str, base_dir: Path | None = None, base: FetalCase | None = None) -> FetalCase:
+    """The case of a scenario mapping: ``base`` (default ``FetalCase()``) scaled to its gestational age,
+    then its ``parameters`` and ``scale``."""
     s = Section(data, source)
-    case = FetalCase()
+    case = base or FetalCase()
     if s.has("gestational_age_weeks"):
         case = scale_case(case, s.number("gestational_age_weeks", unit="weeks"))
     name = s.string("name", case.name)

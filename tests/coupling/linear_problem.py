@@ -11,6 +11,7 @@ The "fluid" gives ``y = A x`` (block ``"traction"``), the "solid" ``x = y + b(t)
 from __future__ import annotations
 
 import numpy as np
+
 from venosus.coupling import Interface
 
 

@@ -14,6 +14,8 @@ import pickle
 
 import numpy as np
 import pytest
+
+from tests.coupling.linear_problem import LinearFluid, LinearSolid, direct, forcing, matrix
 from venosus.coupling import (
     IQNILS,
     AbsoluteNorm,
@@ -28,8 +30,6 @@ from venosus.coupling import (
     RelativeNorm,
 )
 from venosus.errors import ConvergenceError, InputError
-
-from tests.coupling.linear_problem import LinearFluid, LinearSolid, direct, forcing, matrix
 
 N = 10
 #: eigenvalues of A: Gauss-Seidel (omega = 1) diverges (|lam| up to 3); relaxation converges for omega < 0.5

@@ -7,6 +7,8 @@ import warnings
 
 import numpy as np
 import pytest
+
+from tests.coupling.linear_problem import LinearFluid, LinearSolid, matrix
 from venosus.coupling import (
     IQNILS,
     AbsoluteNorm,
@@ -21,8 +23,6 @@ from venosus.coupling import (
     StepRecord,
 )
 from venosus.errors import ConvergenceError, InputError
-
-from tests.coupling.linear_problem import LinearFluid, LinearSolid, matrix
 
 
 def test_absolute_relative_and_their_combinations():

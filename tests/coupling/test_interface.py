@@ -6,6 +6,7 @@ import pickle
 
 import numpy as np
 import pytest
+
 from venosus.coupling import Interface
 from venosus.errors import InputError
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from venosus.coupling import LeastSquaresModel, filtered_qr
 from venosus.coupling.models import EPSILON
 from venosus.errors import InputError

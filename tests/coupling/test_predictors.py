@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from venosus.coupling import Constant, Interface, Linear, Quadratic
 from venosus.errors import InputError
 

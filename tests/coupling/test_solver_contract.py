@@ -7,9 +7,9 @@ import pickle
 
 import numpy as np
 import pytest
-from venosus.coupling import Interface, Solver, TubeFlow, TubeParameters, TubeWall, check_solver
 
 from tests.coupling.linear_problem import LinearFluid, LinearSolid, matrix
+from venosus.coupling import Interface, Solver, TubeFlow, TubeParameters, TubeWall, check_solver
 
 P = TubeParameters(cells=12)
 SOLVERS = {

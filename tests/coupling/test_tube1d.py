@@ -13,6 +13,7 @@ import pickle
 
 import numpy as np
 import pytest
+
 from venosus.coupling import (
     IQNILS,
     AbsoluteNorm,

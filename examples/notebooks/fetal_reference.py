@@ -19,7 +19,9 @@
 # chapter 8: the UV compartment feeding the IUV (Eq. 8.15) with $Q_0 = Q_{UV} - Q_{HeL}$ = 96.7 ml/min
 # (Eq. 8.21), a three-element Windkessel to the IVC driven by the pulsating pressure $P_{0W}(t)$
 # (Eqs. 8.14, 8.22) and one to the right liver lobe (HeR). Its inputs are `venosus.FetalCase`, whose
-# defaults are thesis Tables 8.1-8.3 and the case-2 row of Table 8.4.
+# defaults are thesis Tables 8.1-8.3 and the case-2 row of Table 8.4, except the HeR resistance
+# Rc_HeR: the reference-case calibration of the lumped ends for the measured split (Sec. 8.2.2;
+# `venosus fetal calibrate`, docs/fetal.md), 3.497 mmHg s/ml instead of Table 8.3's 0.16.
 #
 # `venosus.run_case` first calibrates the unloaded vessel areas so that the cycle-mean diameters are
 # Table 8.4's (time-averaged, loaded) diameters, then runs to periodic state (cycle-to-cycle pressure
@@ -53,9 +55,9 @@ for entry in res.calibration:
 # ## Clinical outputs next to the thesis
 #
 # The thesis column is Table 8.4's case 2 (3D FSI) and, for $Q_{DV}/Q_{UV}$, Haugen's measured
-# flows (Sec. 8.2.2). The 1D model is not expected to reproduce the 3D FSI numbers: docs/fetal.md
-# ("Where and why the 1D model differs") explains the lower split (the Windkessels' series impedance
-# $Z_c = \rho c/A$ sets it), the lower DV-inlet Vmax, the higher PIV and the small DPI. The
+# flows (Sec. 8.2.2). The split is the calibration's fit (Rc_HeR for Haugen's 54.2 of 96.7 ml/min),
+# and the DV flow and velocities follow it; docs/fetal.md ("Where and why the 1D model differs")
+# explains the lower PIV and the small DPI. The
 # $h$ coefficients are inputs of the 1D model (its Vmax is $V_{mean}/h$, Eq. 8.4), not outputs.
 
 # %%
@@ -93,7 +95,11 @@ assert summary["Qsplit_DV_IUV"] == o["Qsplit_DV_IUV"] and summary["periodic"] is
 #   LPV flows add up to it within 0.1 % (periodic state: the vessels store nothing over a cycle);
 # - the calibrated DV-inlet diameter is Table 8.4's case-2 $D_{DVin}$ = 1.6 mm within the 0.5 % of the
 #   calibration;
-# - the UV pressure is the 6.5 mmHg measured by cordocentesis at term (Sec. 2.1.2) within 0.5 mmHg.
+# - the split meets the calibration's target, Haugen's measured 54.2 / 96.7 ml/min (Sec. 8.2.2),
+#   within the calibration's tolerance 0.005;
+# - the UV pressure is within the 1-11 mmHg of cordocentesis (Sec. 2.1.2). It is 2.4 mmHg above the
+#   6.5 mmHg measured at term: the calibrated Rc_HeR raises every pressure upstream of the HeR end
+#   (docs/fetal.md; on Table 8.3's ends it is 6.6 mmHg).
 
 # %%
 inputs = venosus.thesis.table_8_4_row(2).inputs
@@ -102,6 +108,8 @@ assert abs(q0 - 96.7) < 1e-9
 assert o["periodic"] and abs(o["Q_IUV_ml_min"] / q0 - 1) < 5e-3, o["Q_IUV_ml_min"]
 assert abs((o["Q_DVin_ml_min"] + o["Q_LPV_ml_min"]) / o["Q_IUV_ml_min"] - 1) < 1e-3
 assert abs(o["D_DVin_mm"] / inputs["D_DVin_mm"] - 1) < 5e-3, o["D_DVin_mm"]
-assert abs(o["p_UV_mmHg"] - 6.5) < 0.5, o["p_UV_mmHg"]
+assert abs(o["Qsplit_DV_IUV"] - 54.2 / 96.7) <= 0.005, o["Qsplit_DV_IUV"]
+assert 1.0 < o["p_UV_mmHg"] < 11.0, o["p_UV_mmHg"]
 print(f"Q_IUV {o['Q_IUV_ml_min']:.2f} ml/min (Q0 {q0:.1f}), D_DVin {o['D_DVin_mm']:.3f} mm (1.6), "
-      f"p_UV {o['p_UV_mmHg']:.2f} mmHg (6.5 at term)")
+      f"split {o['Qsplit_DV_IUV']:.3f} (54.2/96.7 = {54.2 / 96.7:.3f}), p_UV {o['p_UV_mmHg']:.2f} mmHg "
+      f"(1-11 measured, 6.5 at term)")

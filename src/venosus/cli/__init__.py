@@ -28,6 +28,7 @@ PARTS = (
     ("fetal", "venosus.cli.fetal"),
     ("doppler", "venosus.cli.doppler"),
     ("dv", "venosus.cli.dv"),
+    ("fsi", "venosus.cli.fsi"),
     ("demo", "venosus.cli.demo"),
 )
 

@@ -10,6 +10,7 @@ checks it):
 - :mod:`venosus.clinical`: h, flow, PIV, DPI and the Doppler features (Eqs. 8.3-8.9), model-free
 - :mod:`venosus.wall` / :mod:`venosus.fitting`: hyperelastic vein walls and their fits (chapters 6-7)
 - :mod:`venosus.oned`: 1D compliant-vessel networks (chapter 9)
+- :mod:`venosus.coupling`: partitioned fluid-structure coupling (Gauss-Seidel, Aitken, IQN-ILS; thesis Sec. 3.2), no DOLFINx
 - :mod:`venosus.threed`: geometry, meshes and rigid CFD of the IUV / DV / LPV bifurcation (chapter 8)
 - :mod:`venosus.fetal`: the fetal venous-return model and its scenarios
 - :mod:`venosus.sweep` / :mod:`venosus.report`: parameter sweeps of the fetal model, and its report
@@ -88,14 +89,14 @@ _ENTRY_POINTS = {
 }
 
 #: the packages (and the two base modules), reachable as ``venosus.<name>`` without importing them first
-_PACKAGES = ("units", "errors", "io", "thesis", "lumped", "clinical", "wall", "fitting", "oned", "threed",
-             "fetal", "sweep", "report", "cli")
+_PACKAGES = ("units", "errors", "io", "thesis", "lumped", "clinical", "wall", "fitting", "oned", "coupling",
+             "threed", "fetal", "sweep", "report", "cli")
 
 __all__ = ["__version__", *_ENTRY_POINTS, *_PACKAGES]
 
 if TYPE_CHECKING:  # for type checkers and the API reference; never executed
-    from venosus import (cli, clinical, errors, fetal, fitting, io, lumped, oned, report, sweep, thesis,
-                         threed, units, wall)
+    from venosus import (cli, clinical, coupling, errors, fetal, fitting, io, lumped, oned, report, sweep,
+                         thesis, threed, units, wall)
     from venosus.fetal.case import FetalCase
     from venosus.fetal.run import FetalResult, run_case
     from venosus.fetal.scenarios import builtin_names as builtin_scenarios

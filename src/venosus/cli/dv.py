@@ -18,6 +18,7 @@ from venosus.cli.dv_common import overrides as _overrides
 from venosus.cli.options import renamed
 from venosus.io.outputs import output_dir
 from venosus.io.schema import check_number
+from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
 
 
 def _mesh(args) -> int:
@@ -59,9 +60,10 @@ def _pipe(args) -> int:
     out = output_dir(args.out, files=("summary.json",))
     case = pipe.PipeCase(h=args.h * 1e-3)
     if args.steady:
-        res = pipe.run_steady(comm, case, solver=args.solver)
+        res = pipe.run_steady(comm, case, solver=args.solver, scheme=args.scheme, convection=args.convection)
     else:
-        res = pipe.run_womersley(comm, case, args.steps_per_period, args.periods, solver=args.solver)
+        res = pipe.run_womersley(comm, case, args.steps_per_period, args.periods, solver=args.solver,
+                                 scheme=args.scheme, convection=args.convection)
     if comm.rank == 0:
         (out / "summary.json").write_text(json.dumps(res, indent=2))
         print(f"pipe {res['case']}: {res['cells']} cells, h = {res['h']:.4f} (exact {res['h_exact']:.4f}, "
@@ -82,6 +84,8 @@ def _cfd(args) -> int:
     _int_in(args.cycles, "--cycles", 1, MAX_CYCLES)
     check_number(args.ramp, "--ramp", lo=0.0, hi=2.0, unit="s")
     _int_in(args.fields_every, "--fields-every", 0, 10_000)
+    if args.steps is not None:
+        _int_in(args.steps, "--steps", cfd.MIN_STEPS, 1_000_000)
     if args.wave_speed is not None:
         check_number(args.wave_speed, "--wave-speed", lo=0.0, hi=100.0, lo_open=True, unit="m/s")
     if args.ivc_waveform:
@@ -91,7 +95,9 @@ def _cfd(args) -> int:
     output_dir(args.out, files=("summary.json", "history.csv", "fields.xdmf", "velocity_profiles.png",
                                 "histories.png"))  # last: a refused run leaves no folder behind
     cfg = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
-                        solver=args.solver, wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
+                        solver=args.solver, scheme=args.scheme, convection=args.convection,
+                        max_steps=args.steps,
+                        wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
                         fields_every=args.fields_every, ivc_waveform=args.ivc_waveform or "",
                         A_wave_extra_mmHg=args.a_wave_extra_mmhg, wave_speed_table=args.wave_speed_table,
                         Rc_HeR_mmHg_s_ml=ends_cal["Rc_HeR_mmHg_s_ml"] if ends_cal else None,
@@ -135,8 +141,10 @@ def register(sub) -> None:
             help="mesh size (mm; tube R = 1.5 mm, L = 10 mm; default: 0.6)")
     q.add_argument("--steps-per-period", type=int, default=80, metavar="N", help="time steps per period (default: 80)")
     q.add_argument("--periods", type=float, default=1.0, metavar="N", help="periods to run (default: 1)")
-    q.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="direct",
-                   help="linear solver (default: direct; see dv cfd)")
+    q.add_argument("--solver", choices=SOLVERS, default="direct",
+                   help="flow solver (default: direct; see dv cfd)")
+    q.add_argument("--scheme", choices=SCHEMES, default="be", help="time scheme (default: be; see dv cfd)")
+    q.add_argument("--convection", choices=CONVECTION, default="implicit", help="(default: implicit; see dv cfd)")
     q.add_argument("--out", default="dv_pipe", metavar="DIR", help="output folder (default: dv_pipe)")
     q.set_defaults(func=_pipe)
 
@@ -168,9 +176,18 @@ def register(sub) -> None:
     c.add_argument("--cycles", type=int, default=3, metavar="N",
                    help="cardiac cycles after the ramp (0.43 s each; default: 3, as the thesis)")
     c.add_argument("--ramp", type=float, default=0.2, metavar="S", help="initialisation ramp (s; default: 0.2)")
-    c.add_argument("--solver", choices=("direct", "lagged", "krylov"), default="lagged",
-                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (fastest, default); direct: LU every "
-                        "iteration; krylov: FGMRES + Schur field split")
+    c.add_argument("--solver", choices=SOLVERS, default="lagged",
+                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (default); direct: LU every "
+                        "iteration; krylov: FGMRES + Schur field split, memory linear in the grid "
+                        "(docs/threed.md, Flow solvers)")
+    c.add_argument("--scheme", choices=SCHEMES, default="be",
+                   help="time scheme: be (backward Euler, default) or bdf2 (second order)")
+    c.add_argument("--convection", choices=CONVECTION, default="implicit",
+                   help="implicit: the convection iterated to the tolerance in each step (default); extrapolated: "
+                        "the convecting velocity from the last two levels (one matrix per step)")
+    c.add_argument("--steps", type=int, default=None, metavar="N",
+                   help="stop after N time steps (timing; summary.json then holds the last steps run, "
+                        "with truncated: true)")
     c.add_argument("--wave-speed", type=float, default=None, metavar="M_S",
                    help="constant wave speed (m/s) for Zc = rho c / A (default: the tube model of Table 8.2)")
     c.add_argument("--wave-speed-table", metavar="DIR", default="",

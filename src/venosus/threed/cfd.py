@@ -33,6 +33,7 @@ import numpy as np
 from venosus.errors import ConvergenceError, InputError
 from venosus.thesis import INPUTS
 
+from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
 from venosus.threed.history import History
 from venosus.threed.mesh import TAGS
 from venosus.units import MM, MS
@@ -43,6 +44,8 @@ WALL = TAGS["wall"]
 #: the sections whose velocity profiles are kept over the last cycle (figure of Fig. 8.8)
 DV_SECTIONS = ("DVin_0", "DVin_1", "DVin_2", "DVout")
 
+#: the fewest steps a run may stop after (``max_steps``): the clinical indices' cubic splines need 4 samples
+MIN_STEPS = 4
 #: a cycle must be a whole number of steps to this relative tolerance; a choice
 PERIOD_TOLERANCE = 1e-6
 #: progress: a line every LOG_EVERY steps and for the last LOG_LAST steps; choices
@@ -67,6 +70,8 @@ class CFDConfig:
     ivc_waveform: str = ""       # CSV t_over_T,PW replacing the built-in IVC waveform (Eq. 8.22)
     A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
     solver: str = "lagged"       # GMRES + lagged MUMPS LU; "direct" or "krylov" (docs/threed.md)
+    scheme: str = "be"           # time levels: "be" (backward Euler) or "bdf2"
+    convection: str = "implicit"  # "implicit" (iterated within a step) or "extrapolated" (a linear step)
     wave_speed_m_s: float | None = None
     wave_speed_table: str = ""   # folder of 'dv wall-static' tables (Zc(P) of the static analysis); "": tube model
     Rc_HeR_mmHg_s_ml: float | None = None  # None: Table 8.3; else the calibrated value of ``calibration``
@@ -74,11 +79,20 @@ class CFDConfig:
     geometry: dict = field(default_factory=dict)  # overrides, e.g. {"notch_radius": 0.5}
     fields_every: int = 4        # XDMF output interval (steps) in the last cycle; 0: none (a choice)
     section_points: int = 60     # sampling grid per section (n x n; a choice)
-    max_steps: int | None = None  # benchmarking: stop after this many steps (timing only, no summary)
+    max_steps: int | None = None  # timing: stop after this many steps (the summary is of the last steps run)
 
     def __post_init__(self):
         if self.cycles < 1:
             raise InputError(f"cycles must be >= 1, got {self.cycles}")
+        if self.max_steps is not None and self.max_steps < MIN_STEPS:
+            raise InputError(f"max_steps must be >= {MIN_STEPS} (the summary's cubic splines need {MIN_STEPS} "
+                             f"samples), got {self.max_steps}")
+        if self.solver not in SOLVERS:
+            raise InputError(f"solver {self.solver!r}: expected one of {', '.join(SOLVERS)}")
+        if self.scheme not in SCHEMES:
+            raise InputError(f"time scheme {self.scheme!r}: expected one of {', '.join(SCHEMES)}")
+        if self.convection not in CONVECTION:
+            raise InputError(f"convection {self.convection!r}: expected one of {', '.join(CONVECTION)}")
 
 
 @dataclass
@@ -96,12 +110,13 @@ class _Model:
 
     @property
     def dofs(self) -> int:
-        return self.ns.W.dofmap.index_map.size_global
+        return self.ns.dofs
 
 
 @dataclass(frozen=True)
 class _Schedule:
-    """Step counts: ramp, one cycle, all; the first step of the last cycle; cut by ``max_steps``."""
+    """Step counts: ramp, one cycle, all; the first step of the last cycle; cut by ``max_steps`` (then
+    the "last cycle" is the last ``n_cycle`` steps run, or all of them)."""
 
     n_ramp: int
     n_cycle: int
@@ -121,28 +136,29 @@ def _steps(cfg: CFDConfig, period: float) -> tuple[int, int]:
 def _schedule(cfg: CFDConfig, period: float) -> _Schedule:
     n_ramp, n_cycle = _steps(cfg, period)
     n_total = n_ramp + cfg.cycles * n_cycle
-    last_start = n_total - n_cycle
     truncated = cfg.max_steps is not None and cfg.max_steps < n_total
-    return _Schedule(n_ramp, n_cycle, cfg.max_steps if truncated else n_total, last_start, truncated)
+    if truncated:
+        n_total = cfg.max_steps
+    return _Schedule(n_ramp, n_cycle, n_total, max(n_total - n_cycle, 0), truncated)
 
 
 def _setup(comm, cfg: CFDConfig) -> _Model:
     """Calibrate the isthmus, mesh, and build the fluid, the lumped ends and the section samplers."""
     from venosus.threed import ends as ends_mod
     from venosus.threed import mesh as mesh_mod
-    from venosus.threed.fluid import FluidParams, NavierStokes
+    from venosus.threed import fluid
     from venosus.thesis import case_inputs
     from venosus.threed.geometry import Bifurcation
     from venosus.threed.post import Section, SectionSampler
 
     geom, calibration = mesh_mod.calibrated(comm, Bifurcation.from_case(cfg.case, **cfg.geometry))
     data, facts = mesh_mod.bifurcation_mesh(comm, geom, cfg.grid)
-    params = FluidParams(dt=cfg.dt, solver=cfg.solver)
+    params = fluid.FluidParams(dt=cfg.dt, solver=cfg.solver, scheme=cfg.scheme, convection=cfg.convection)
     # backflow stabilisation on all three faces: on Gamma_IUV it acts on the inflow (w.n < 0) and
     # adds rho/2 (u.n)^2 there (a total-pressure-like inlet, ~0.05 mmHg at the IUV velocities);
     # without it grid 1 diverged at t = 0.675 s (case 1), as the coarse pipe did at its inflow face
-    ns = NavierStokes(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
-                      no_tangential=("IUV",))
+    ns = fluid.NavierStokes(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
+                    no_tangential=("IUV",))
     faces = geom.faces()
     radii = {k: faces[k][2] * MM for k in FACES}  # faces: name -> (centre, normal, radius)
     ecfg = ends_mod.EndsConfig(PA_IVC_mmHg=case_inputs(cfg.case)["PA_IVC_mmHg"], t_ramp=cfg.t_ramp,
@@ -217,12 +233,26 @@ def _announce(comm, cfg: CFDConfig, model: _Model, sched: _Schedule, t_setup: fl
     comm.barrier()
 
 
+def peak_rss_mib(comm) -> list[float]:
+    """Peak resident memory of each rank so far (MiB; Linux reports ``ru_maxrss`` in KiB)."""
+    import resource
+
+    return comm.allgather(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
+
+
 def _timing(comm, t_setup: float, t_run: float, sched: _Schedule, hist: History, model: _Model,
-            halved_steps: int) -> dict:
-    """Wall times per step and cycle (all steps, and after the ramp), iteration and solver counts."""
+            halved_steps: int, t_output: float) -> dict:
+    """Wall times per step and cycle (all steps, and after the ramp), the split of a step (rank 0's
+    timers; ``other``: the rest, e.g. the section sampling), iteration and solver counts, peak memory."""
     n_total, n_cycle, n_ramp = sched.n_total, sched.n_cycle, sched.n_ramp
     after_ramp = hist["step_s"][n_ramp:] or hist["step_s"]
-    return {"setup_s": t_setup, "run_s": t_run, "steps": n_total, "ranks": comm.size,
+    split = {k: v / n_total for k, v in model.ns.timers.items()}
+    split["output"] = t_output / n_total
+    split["other"] = max(t_run / n_total - sum(split.values()), 0.0)
+    return {"s_per_step": {"total": t_run / n_total, **split}, "peak_rss_MiB_per_rank": peak_rss_mib(comm),
+            "solver": model.ns.params.solver, "scheme": model.ns.params.scheme,
+            "convection": model.ns.params.convection,
+            "setup_s": t_setup, "run_s": t_run, "steps": n_total, "ranks": comm.size,
             "seconds_per_step": t_run / n_total, "seconds_per_cycle": t_run / n_total * n_cycle,
             "seconds_per_step_after_ramp": float(np.mean(after_ramp)),
             "seconds_per_cycle_after_ramp": float(np.mean(after_ramp)) * n_cycle,
@@ -260,7 +290,8 @@ def _write_outputs(out: pathlib.Path, model: _Model, hist: History, sched: _Sche
 
 def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     """Run ``cfg`` on ``comm`` into ``out``: the summary (Table 8.4 columns, facts, timing, config), or
-    ``{"timing", "truncated"}`` when ``max_steps`` cut the run short."""
+    with ``truncated`` true when ``max_steps`` cut the run short (then the "last cycle" is the last
+    steps run: a timing run, its clinical numbers are not a cycle's)."""
     import mpi4py  # noqa: F401  (before dolfinx, which the modules below import)
 
     from venosus.threed import ends as ends_mod
@@ -275,26 +306,27 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     ns = model.ns
     fields = _FieldWriter(comm, out, model.mesh, cfg.fields_every)
     hist = History(FACES, model.samplers, profile_sections=DV_SECTIONS)
-    halved = 0
+    halved, t_output = 0, 0.0
     for n in range(sched.n_total):
         if n == sched.n_ramp:
             ends_mod.release(model.ends)
         t0 = time.perf_counter()
         it, was_halved = _step(comm, ns, model.ends, n, cfg.dt, log)
         halved += was_halved
-        hist.record(ns, model.samplers, it, time.perf_counter() - t0)
+        t1 = time.perf_counter()
+        hist.record(ns, model.samplers, it, t1 - t0)
         if n >= sched.last_start - 1:  # the last cycle and its start point
             hist.record_profiles(ns, model.samplers)
             fields.write(n - sched.last_start, ns)
+        t_output += time.perf_counter() - t1
         if comm.rank == 0 and (n % LOG_EVERY == 0 or n >= sched.n_total - LOG_LAST):
             log(hist.progress(n, sched.n_total, ns))
     fields.close()
     t_run = time.perf_counter() - t_wall0 - t_setup
 
-    timing = _timing(comm, t_setup, t_run, sched, hist, model, halved)
-    if sched.truncated:
-        return {"timing": timing, "truncated": True}
+    timing = _timing(comm, t_setup, t_run, sched, hist, model, halved, t_output)
     summary = _summary(cfg, model, hist, sched, timing)
+    summary["truncated"] = sched.truncated
     if comm.rank == 0:
         _write_outputs(out, model, hist, sched, summary)
         log(report.convergence_line(summary))

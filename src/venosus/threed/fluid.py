@@ -43,12 +43,8 @@ from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed import interface_solve, linsolve
-
-
-#: the flow solvers: the monolithic ones of :mod:`venosus.threed.linsolve`, and the pressure correction
-SOLVERS = linsolve.SOLVERS + ("projection",)
-#: the time schemes
-SCHEMES = ("be", "bdf2")
+from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
+from venosus.threed.split_matrix import SplitMatrix
 
 
 @dataclass(frozen=True)
@@ -60,21 +56,24 @@ class FluidParams:
     rtol: float = 1e-5      # nonlinear tolerance (relative velocity update and interface residual)
     max_iter: int = 40
     quadrature_degree: int = 4
-    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU), "krylov" (Schur split)
-    #                         or "projection" (pressure correction, venosus.threed.projection)
+    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU) or "krylov" (Schur split)
     scheme: str = "be"      # time levels: "be" (backward Euler) or "bdf2" (second order)
     ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
     ksp_max_it: int = 400   # lagged and Krylov
     jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
     refactor_every: int = 50  # lagged only: steps between factorisations at most
     lag_max_it: int = 40    # lagged only: refactorise after a solve that needed more GMRES iterations
-    newton: bool = True     # Newton linearisation of the convection; False: Picard (Oseen)
+    newton: bool = True     # implicit convection: Newton linearisation; False: Picard (Oseen)
+    convection: str = "implicit"  # "implicit" (iterated to rtol) or "extrapolated" (w from the last two
+    #                               levels: one matrix per step, the iterations only close the lumped coupling)
 
     def __post_init__(self):
         if self.solver not in SOLVERS:
             raise InputError(f"solver {self.solver!r}: expected one of {SOLVERS}")
         if self.scheme not in SCHEMES:
             raise InputError(f"time scheme {self.scheme!r}: expected one of {SCHEMES}")
+        if self.convection not in CONVECTION:
+            raise InputError(f"convection {self.convection!r}: expected one of {CONVECTION}")
         for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
             if getattr(self, name) < 1:
                 raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")
@@ -135,7 +134,10 @@ class NavierStokes:
 
         u, p = ufl.TrialFunctions(W)
         v, q = ufl.TestFunctions(W)
-        w = self.u_k - self.u_g
+        self._extrapolated = params.convection == "extrapolated"
+        self._w_ext = fem.Function(self.V)  # the extrapolated convecting velocity
+        w = (self._w_ext if self._extrapolated else self.u_k) - self.u_g
+        newton = params.newton and not self._extrapolated
         # time levels: rho/dt (alpha u - u^h), backward Euler alpha = 1, u^h = u^n; BDF2 alpha = 3/2,
         # u^h = 2 u^n - u^{n-1}/2 (from the second step of a constant dt on)
         self._alpha = fem.Constant(mesh, 1.0)
@@ -144,7 +146,7 @@ class NavierStokes:
              + rho * ufl.inner(ufl.dot(ufl.grad(u), w), v) * dx
              + mu * ufl.inner(ufl.grad(u), ufl.grad(v)) * dx
              - p * ufl.div(v) * dx - q * ufl.div(u) * dx)
-        if params.newton:  # + the linearised rest of (u . grad) u about u^k
+        if newton:  # + the linearised rest of (u . grad) u about u^k
             F += rho * ufl.inner(ufl.dot(ufl.grad(self.u_k), u - self.u_k), v) * dx
         for k, t in faces.items():
             F += self.P[k] * ufl.inner(n, v) * ds(t)
@@ -152,7 +154,17 @@ class NavierStokes:
             wn = ufl.dot(w, n)
             F += params.beta * rho * 0.25 * (abs(wn) - wn) * ufl.inner(u, v) * ds(faces[k])
         self.a, self.L = fem.form(ufl.lhs(F)), fem.form(ufl.rhs(F))
-        self.A = petsc.create_matrix(self.a)
+        # the matrix as a constant part assembled once and the convective part every iteration
+        a_var = rho * ufl.inner(ufl.dot(ufl.grad(u), w), v) * dx
+        if newton:
+            a_var += rho * ufl.inner(ufl.dot(ufl.grad(self.u_k), u), v) * dx
+        for k in outlets:
+            wn = ufl.dot(w, n)
+            a_var += params.beta * rho * 0.25 * (abs(wn) - wn) * ufl.inner(u, v) * ds(faces[k])
+        a_const = (mu * ufl.inner(ufl.grad(u), ufl.grad(v)) - p * ufl.div(v) - q * ufl.div(u)) * dx
+        self._matrix = SplitMatrix(fem.form(a_var), fem.form(a_const), fem.form(rho * ufl.inner(u, v) * dx),
+                                   self.a, self.bcs)
+        self.A = self._matrix.A
         self.b = petsc.create_vector(W)
         self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it)
         self._schur = None
@@ -187,6 +199,14 @@ class NavierStokes:
         self.t = 0.0
         self.last_iterations = 0
         self.linear_iterations = 0  # Krylov iterations of the last step (all solves)
+        #: accumulated wall time (s) of the matrix and vector assemblies, the linear solves, the
+        #: factorisations (lagged LU, with its unit-pressure responses) and the lumped-end coupling
+        self.timers = {"assembly": 0.0, "solve": 0.0, "factorisation": 0.0, "coupling": 0.0}
+
+    @property
+    def dofs(self) -> int:
+        """Unknowns of the mixed velocity-pressure space (global)."""
+        return self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
 
     @property
     def factorisations(self) -> int:
@@ -215,9 +235,9 @@ class NavierStokes:
 
     # -- one time step ------------------------------------------------------------------------
     def _assemble_matrix(self):
-        self.A.zeroEntries()
-        petsc.assemble_matrix(self.A, self.a, bcs=self.bcs)
-        self.A.assemble()
+        t0 = time.perf_counter()
+        self._matrix.assemble(float(self._alpha.value) / float(self.k_dt.value))
+        self.timers["assembly"] += time.perf_counter() - t0
 
     def _linear_solve(self, rhs: PETSc.Vec, x: PETSc.Vec, what: str) -> None:
         if self._schur is not None:  # first solve: the Schur preconditioner needs the assembled A
@@ -227,6 +247,7 @@ class NavierStokes:
         t0 = time.perf_counter()
         self.ksp.solve(rhs, x)
         its = linsolve.check(self.ksp, f"t = {self.t:.4f} s: {what} ({self.params.solver})")
+        self.timers["solve"] += time.perf_counter() - t0
         self.linear_iterations += its
         if self._lag is not None and self._lag.solved(its, time.perf_counter() - t0):
             self._refactor = True
@@ -234,9 +255,11 @@ class NavierStokes:
     def _factorise(self) -> None:
         """Lagged LU: factorise the current matrix and take the unit-pressure responses ``y_i``, hence
         ``G``, from that factorisation (one back-substitution each, no GMRES)."""
+        t0 = time.perf_counter()
         pc = self._lag.factorise()
         self._unit_responses(lambda k, rhs, y: pc.apply(rhs, y))
         self._refactor = False
+        self.timers["factorisation"] += time.perf_counter() - t0
 
     def _refresh_jacobian(self) -> None:
         """Unit-pressure responses y_i by full linear solves, and the interface Jacobian."""
@@ -256,6 +279,7 @@ class NavierStokes:
         self._steps_since_G = 0
 
     def _solve_rhs(self) -> None:
+        t0 = time.perf_counter()
         b = self.b
         with b.localForm() as loc:
             loc.set(0)
@@ -264,6 +288,7 @@ class NavierStokes:
             petsc.apply_lifting(b, [self.a], [self.bcs])
         b.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
         petsc.set_bc(b, self.bcs)
+        self.timers["assembly"] += time.perf_counter() - t0
         self._linear_solve(b, self.w_h.x.petsc_vec, "Navier-Stokes linear solve")
 
     def _split(self) -> None:
@@ -294,6 +319,7 @@ class NavierStokes:
             ratio = dt_now / self._dt_old
             self.u_k.x.array[:] = un + ratio * (un - self._u_nm1)
             P = P + ratio * (P - self._P_nm1)
+        self._w_ext.x.array[:] = self.u_k.x.array
         self.linear_iterations = 0
         refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
                    or self.last_iterations > 6)
@@ -301,7 +327,10 @@ class NavierStokes:
             self._refactor = True
         res_u = res_c = np.inf
         for it in range(1, prm.max_iter + 1):
-            self._assemble_matrix()
+            if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
+                self._assemble_matrix()
+            elif not krylov:
+                refresh = False  # G of this matrix is known
             if lagged:
                 if self._refactor:
                     self._factorise()
@@ -318,8 +347,10 @@ class NavierStokes:
             x = self.w_h.x.petsc_vec
             self._split()
             Q0 = np.array([self._fvec[k].dot(x) for k in names])
+            t0 = time.perf_counter()
             P3 = {k: self.mean_pressure(k) for k in names}
             dP, r = interface_solve.newton_update(ends, names, P, Q0, self._G, P3)
+            self.timers["coupling"] += time.perf_counter() - t0
             for k, d in zip(names, dP):
                 x.axpy(d, self._y[k])
             P = P + dP
@@ -348,13 +379,3 @@ class NavierStokes:
         self.last_iterations = it
         return it
 
-
-def make(mesh, facet_tags, faces: dict[str, int], wall: int, params: FluidParams = FluidParams(),
-         outlets: tuple[str, ...] = (), no_tangential: tuple[str, ...] = ()):
-    """The flow solver ``params.solver`` names: :class:`NavierStokes` (monolithic) or
-    :class:`venosus.threed.projection.PressureCorrection`; both take the same arguments."""
-    if params.solver == "projection":
-        from venosus.threed.projection import PressureCorrection
-
-        return PressureCorrection(mesh, facet_tags, faces, wall, params, outlets, no_tangential)
-    return NavierStokes(mesh, facet_tags, faces, wall, params, outlets, no_tangential)

@@ -42,7 +42,7 @@ from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
 
-SOLVERS = ("direct", "lagged", "krylov")
+from venosus.threed.choices import SOLVERS  # noqa: E402
 
 
 def check(ksp: PETSc.KSP, what: str) -> int:

@@ -1,0 +1,13 @@
+"""The names of the 3D flow solvers and time schemes (no DOLFINx: configs and the CLI check them).
+
+* ``SOLVERS``: one saddle-point system per nonlinear iteration (:mod:`venosus.threed.fluid`, linear
+  solvers of :mod:`venosus.threed.linsolve`): ``direct`` (MUMPS LU each iteration), ``lagged`` (GMRES
+  with a lagged MUMPS LU), ``krylov`` (FGMRES with a Schur field split);
+* ``SCHEMES``: ``be`` (backward Euler) and ``bdf2`` (second-order backward differences);
+* ``CONVECTION``: ``implicit`` (the convection iterated to the tolerance within each step) and
+  ``extrapolated`` (the convecting velocity extrapolated from the last two levels: a linear step).
+"""
+
+SOLVERS = ("direct", "lagged", "krylov")
+SCHEMES = ("be", "bdf2")
+CONVECTION = ("implicit", "extrapolated")

@@ -78,3 +78,17 @@ def test_fluid_params_refuse_unknown_names():
         fluid.FluidParams(scheme="cn")
     with pytest.raises(InputError, match="solver 'projection'"):
         fluid.FluidParams(solver="projection")
+
+
+def test_a_failed_solve_on_a_lagged_factorisation_refactorises(tube):
+    """GMRES capped at 2 iterations: once the lagged factors drift from the matrix a solve fails, is
+    repeated on a fresh factorisation, and the step ends as the direct solver's (independent LU)."""
+    def run(solver, **kw):
+        ns = _solver(tube, solver=solver, dt=2e-3, **kw)
+        for n in range(6):
+            ns.step(lambda Q, P3, n=n: {"in": (20.0 + 40.0 * n, 0.0), "out": (0.0, CASE.R_out)})
+        return ns
+
+    lagged, direct = run("lagged", ksp_max_it=2, refactor_every=50), run("direct")
+    assert lagged.refactorised_after_failure >= 1
+    assert lagged.flow("out") == pytest.approx(direct.flow("out"), rel=1e-6)

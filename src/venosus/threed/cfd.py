@@ -258,7 +258,8 @@ def _timing(comm, t_setup: float, t_run: float, sched: _Schedule, hist: History,
             "seconds_per_cycle_after_ramp": float(np.mean(after_ramp)) * n_cycle,
             "mean_nonlinear_iterations_after_ramp": float(np.mean(hist["iterations"][n_ramp:] or hist["iterations"])),
             "dofs": model.dofs, "cells": model.facts["cells"], "halved_steps": halved_steps,
-            "factorisations": model.ns.factorisations, "linear_iterations": int(np.sum(hist["linear_iterations"]))}
+            "factorisations": model.ns.factorisations, "linear_iterations": int(np.sum(hist["linear_iterations"])),
+            "refactorised_after_failure": model.ns.refactorised_after_failure}
 
 
 def _summary(cfg: CFDConfig, model: _Model, hist: History, sched: _Schedule, timing: dict) -> dict:

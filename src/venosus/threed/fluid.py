@@ -199,6 +199,7 @@ class NavierStokes:
         self.t = 0.0
         self.last_iterations = 0
         self.linear_iterations = 0  # Krylov iterations of the last step (all solves)
+        self.refactorised_after_failure = 0  # lagged LU: solves that failed on a lagged factorisation
         #: accumulated wall time (s) of the matrix and vector assemblies, the linear solves, the
         #: factorisations (lagged LU, with its unit-pressure responses) and the lumped-end coupling
         self.timers = {"assembly": 0.0, "solve": 0.0, "factorisation": 0.0, "coupling": 0.0}
@@ -245,7 +246,17 @@ class NavierStokes:
                                   self.params.mu)
             self._schur = None
         t0 = time.perf_counter()
+        guess = x.copy() if self._lag is not None and not self._lag.fresh else None
         self.ksp.solve(rhs, x)
+        if guess is not None and self.ksp.getConvergedReason() <= 0:
+            # a lagged factorisation too far from the current matrix: refactorise it, solve again
+            self.linear_iterations += self.ksp.getIterationNumber()
+            self._factorise()
+            guess.copy(x)
+            self.ksp.solve(rhs, x)
+            self.refactorised_after_failure += 1
+        if guess is not None:
+            guess.destroy()
         its = linsolve.check(self.ksp, f"t = {self.t:.4f} s: {what} ({self.params.solver})")
         self.timers["solve"] += time.perf_counter() - t0
         self.linear_iterations += its

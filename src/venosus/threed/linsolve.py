@@ -61,12 +61,15 @@ class LaggedLU:
     ``factorise()`` refactorises the KSP's current operator and starts a new lag; ``solved(its, t)``
     books one GMRES solve and says whether the next iteration should refactorise: once the
     iterations the lag has cost (all but the one an exact factorisation needs) have taken longer
-    than the factorisation, or a solve needed more than ``max_it`` iterations."""
+    than the factorisation, or a solve needed more than ``max_it`` iterations. A solve that fails on a
+    lagged (not fresh) factorisation is repeated once on a new one
+    (:meth:`venosus.threed.fluid.NavierStokes._linear_solve`)."""
 
     def __init__(self, ksp: PETSc.KSP, comm, max_it: int):
         self.ksp, self.comm, self.max_it = ksp, comm, max_it
         self.t_factor = self.cost = 0.0
         self.count = 0
+        self.fresh = False  # no solve since the last factorisation
 
     def _slowest(self, seconds: float) -> float:
         return self.comm.allreduce(seconds, op=MPI.MAX)
@@ -79,9 +82,11 @@ class LaggedLU:
         pc.setReusePreconditioner(True)
         self.t_factor, self.cost = self._slowest(time.perf_counter() - t0), 0.0
         self.count += 1
+        self.fresh = True
         return pc
 
     def solved(self, its: int, seconds: float) -> bool:
+        self.fresh = False
         self.cost += self._slowest(seconds) * max(its - 1, 0) / max(its, 1)
         return its > self.max_it or self.cost > self.t_factor
 

@@ -1,13 +1,16 @@
-"""Speed of the bifurcation CFD (``venosus dv cfd``): seconds per cardiac cycle by grid, ranks, solver.
+"""Speed of the bifurcation CFD (``venosus dv cfd``): seconds per cardiac cycle by grid, ranks, solver,
+time scheme and convection treatment, with the split of a step and the peak memory per rank.
 
 Each configuration runs case 1 under ``mpirun -n R`` for a short ramp (``--ramp``) and then
 ``--steps`` time steps of the cardiac cycle, and reports the mean wall time per step after the
 ramp times the 86 steps of a 0.43 s cycle (5 ms steps). That is an extrapolation from the first
 steps of the first cycle, stated as such in the output; the full-run timing of ``venosus dv cfd``
 (``timing`` in its summary.json) is the direct measurement. Meshing and form compilation are
-excluded (``setup_s`` is reported separately).
+excluded (``setup_s`` is reported separately). The split (assembly / solve / factorisation shares of
+a step, ramp included) and ``peak_rss_MiB_per_rank`` come from the run's ``timing``.
 
     .venv/bin/python benchmarks/threed_speed.py --grids 1 2 --ranks 1 2 --solvers lagged direct --steps 12
+    .venv/bin/python benchmarks/threed_speed.py --grids 1 --ranks 1 --convections implicit extrapolated
 
 Results go to ``benchmarks/results/threed_speed.json`` and a Markdown table on stdout.
 """
@@ -28,9 +31,10 @@ import json, sys
 from mpi4py import MPI
 from venosus.threed import cfd
 grid, solver, ramp, steps, out = int(sys.argv[1]), sys.argv[2], float(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
+scheme, convection = sys.argv[6], sys.argv[7]
 n_ramp = int(round(ramp / 5e-3))
 cfg = cfd.CFDConfig(case=1, grid=grid, cycles=1, t_ramp=ramp, solver=solver, fields_every=0,
-                    max_steps=n_ramp + steps)
+                    max_steps=n_ramp + steps, scheme=scheme, convection=convection)
 import pathlib
 res = cfd.run(MPI.COMM_WORLD, cfg, pathlib.Path(out), log=lambda m: None)
 if MPI.COMM_WORLD.rank == 0:
@@ -38,10 +42,10 @@ if MPI.COMM_WORLD.rank == 0:
 """
 
 
-def run_one(grid, ranks, solver, ramp, steps, timeout):
+def run_one(grid, ranks, solver, ramp, steps, timeout, scheme="be", convection="implicit"):
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(BIN / "mpirun"), "-n", str(ranks), sys.executable, "-c", SCRIPT, str(grid), solver,
-               str(ramp), str(steps), tmp]
+               str(ramp), str(steps), tmp, scheme, convection]
         try:
             p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
         except subprocess.TimeoutExpired:
@@ -56,26 +60,31 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grids", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--solvers", nargs="+", default=["lagged", "direct"], choices=("lagged", "direct", "krylov"))
+    ap.add_argument("--solvers", nargs="+", default=["lagged"], choices=("lagged", "direct", "krylov"))
+    ap.add_argument("--schemes", nargs="+", default=["be"], choices=("be", "bdf2"))
+    ap.add_argument("--convections", nargs="+", default=["implicit"], choices=("implicit", "extrapolated"))
     ap.add_argument("--ramp", type=float, default=0.05)
     ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--out", default=str(pathlib.Path(__file__).parent / "results" / "threed_speed.json"))
     args = ap.parse_args(argv)
     rows = []
-    print("| grid | cells | dofs | ranks | solver | s/step | s/cycle (extrapolated) | Newton it./step | setup s |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for g in args.grids:
-        for r in args.ranks:
-            for s in args.solvers:
-                t = run_one(g, r, s, args.ramp, args.steps, args.timeout)
-                rows.append({"grid": g, "ranks": r, "solver": s, "steps": args.steps, **t})
-                if "error" in t:
-                    print(f"| {g} | | | {r} | {s} | failed: {t['error']} | | | |", flush=True)
-                else:
-                    print(f"| {g} | {t['cells']} | {t['dofs']} | {r} | {s} | {t['seconds_per_step_after_ramp']:.2f} | "
-                          f"{t['seconds_per_cycle_after_ramp']:.0f} | {t['mean_nonlinear_iterations_after_ramp']:.1f} | "
-                          f"{t['setup_s']:.0f} |", flush=True)
+    print("| grid | cells | dofs | ranks | solver | scheme | convection | s/step | s/cycle (extrapolated) | "
+          "it./step | assembly / solve / factor. share | peak MiB/rank | setup s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    configs = [(g, r, s, sc, cv) for g in args.grids for r in args.ranks for s in args.solvers
+               for sc in args.schemes for cv in args.convections]
+    for g, r, s, sc, cv in configs:
+        t = run_one(g, r, s, args.ramp, args.steps, args.timeout, sc, cv)
+        rows.append({"grid": g, "ranks": r, "solver": s, "scheme": sc, "convection": cv, "steps": args.steps, **t})
+        if "error" in t:
+            print(f"| {g} | | | {r} | {s} | {sc} | {cv} | failed: {t['error']} | | | | | |", flush=True)
+            continue
+        sp = t["s_per_step"]
+        share = " / ".join(f"{sp[k] / sp['total']:.0%}" for k in ("assembly", "solve", "factorisation"))
+        print(f"| {g} | {t['cells']} | {t['dofs']} | {r} | {s} | {sc} | {cv} | {t['seconds_per_step_after_ramp']:.2f} | "
+              f"{t['seconds_per_cycle_after_ramp']:.0f} | {t['mean_nonlinear_iterations_after_ramp']:.1f} | {share} | "
+              f"{max(t['peak_rss_MiB_per_rank']):.0f} | {t['setup_s']:.0f} |", flush=True)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=2))

@@ -151,25 +151,13 @@ class StaticWall:
         Pi = energy - p * (J - 1) * dx
         self.P = fem.Constant(mesh, 0.0)
         self.s = fem.Constant(mesh, 0.0)  # fraction of the end displacements applied
-        N = ufl.FacetNormal(mesh)
-        load = self.P * J * ufl.dot(ufl.inv(F).T * N, v) * ds(self.inner)
-        beta = cfg.penalty_factor * max(m.c1 for m in self.materials.values()) / self.thickness
-        X = ufl.SpatialCoordinate(mesh)
-        constraint = 0
-        for e in self.ends:
-            n, c = ufl.as_vector(e.normal), ufl.as_vector(e.centre)
-            rvec = (X - c) - ufl.dot(X - c, n) * n
-            et = ufl.cross(n, rvec) / ufl.sqrt(ufl.dot(rvec, rvec) + (1e-6 * e.radius) ** 2)
-            constraint += beta * ((ufl.dot(u, n) - self.s * e.dL) * ufl.dot(v, n)
-                                  + ufl.dot(u, et) * ufl.dot(v, et)) * ds(e.tag)
+        load = follower_load(mesh, self.P, F, v, ds(self.inner))
+        constraint = end_penalty(mesh, self.ends, penalty_modulus(self), self.s, u, v, ds)
         residual = ufl.derivative(Pi, self.w, test) + load + constraint
         self.problem = NonlinearProblem(
             residual, self.w, petsc_options_prefix="venosus_solid_",
             form_compiler_options={"quadrature_degree": cfg.quadrature_degree},
-            petsc_options={"snes_type": "newtonls", "snes_linesearch_type": "bt",
-                           "snes_rtol": cfg.rtol, "snes_atol": cfg.atol, "snes_stol": 0.0,
-                           "snes_max_it": cfg.max_iterations, "ksp_type": "preonly", "pc_type": "lu",
-                           "pc_factor_mat_solver_type": "mumps"})
+            petsc_options=newton_options(cfg))
         self._rings = {e.name: _ring_dofs(self, e) for e in self.ends}
 
     # -- load stepping -----------------------------------------------------------------------
@@ -239,6 +227,44 @@ class StaticWall:
         d = self._deformed_ring(name) - c
         d -= np.outer(d @ n, n)
         return float(np.mean(np.linalg.norm(d, axis=1)))
+
+
+def follower_load(mesh, P, F, v, ds_inner):
+    """The lumen pressure ``P`` as a follower load on the reference surface, ``int P J F^-T N . v dA``
+    (its sign as a residual term: the pressure pushes the wall outwards)."""
+    import ufl
+
+    N = ufl.FacetNormal(mesh)
+    return P * ufl.det(F) * ufl.dot(ufl.inv(F).T * N, v) * ds_inner
+
+
+def penalty_modulus(wall) -> float:
+    """``beta = penalty_factor * c1_max / H`` of the end constraints (Pa/m)."""
+    return wall.config.penalty_factor * max(m.c1 for m in wall.materials.values()) / wall.thickness
+
+
+def end_penalty(mesh, ends, beta, s, u, v, ds):
+    """The end constraints of Sec. 8.2.2 by penalty, ``sum_e int beta [(u.n - s dL)(v.n) +
+    (u.e_theta)(v.e_theta)] dA`` (``s`` the fraction of the end displacements applied)."""
+    import ufl
+
+    X = ufl.SpatialCoordinate(mesh)
+    constraint = 0
+    for e in ends:
+        n, c = ufl.as_vector(e.normal), ufl.as_vector(e.centre)
+        rvec = (X - c) - ufl.dot(X - c, n) * n
+        et = ufl.cross(n, rvec) / ufl.sqrt(ufl.dot(rvec, rvec) + (1e-6 * e.radius) ** 2)
+        constraint += beta * ((ufl.dot(u, n) - s * e.dL) * ufl.dot(v, n)
+                              + ufl.dot(u, et) * ufl.dot(v, et)) * ds(e.tag)
+    return constraint
+
+
+def newton_options(cfg: SolidConfig) -> dict:
+    """The PETSc options of the Newton solve (SNES, backtracking line search, MUMPS LU)."""
+    return {"snes_type": "newtonls", "snes_linesearch_type": "bt",
+            "snes_rtol": cfg.rtol, "snes_atol": cfg.atol, "snes_stol": 0.0,
+            "snes_max_it": cfg.max_iterations, "ksp_type": "preonly", "pc_type": "lu",
+            "pc_factor_mat_solver_type": "mumps"}
 
 
 def _frame(e: EndFrame):

@@ -33,7 +33,7 @@ import numpy as np
 from venosus.errors import ConvergenceError, InputError
 from venosus.thesis import INPUTS
 
-from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
+from venosus.threed import choices
 from venosus.threed.history import History
 from venosus.threed.mesh import TAGS
 from venosus.units import MM, MS
@@ -87,12 +87,7 @@ class CFDConfig:
         if self.max_steps is not None and self.max_steps < MIN_STEPS:
             raise InputError(f"max_steps must be >= {MIN_STEPS} (the summary's cubic splines need {MIN_STEPS} "
                              f"samples), got {self.max_steps}")
-        if self.solver not in SOLVERS:
-            raise InputError(f"solver {self.solver!r}: expected one of {', '.join(SOLVERS)}")
-        if self.scheme not in SCHEMES:
-            raise InputError(f"time scheme {self.scheme!r}: expected one of {', '.join(SCHEMES)}")
-        if self.convection not in CONVECTION:
-            raise InputError(f"convection {self.convection!r}: expected one of {', '.join(CONVECTION)}")
+        choices.check(self.solver, self.scheme, self.convection)
 
 
 @dataclass

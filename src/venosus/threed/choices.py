@@ -11,3 +11,13 @@
 SOLVERS = ("direct", "lagged", "krylov")
 SCHEMES = ("be", "bdf2")
 CONVECTION = ("implicit", "extrapolated")
+
+
+def check(solver: str, scheme: str, convection: str) -> None:
+    """Raise :class:`~venosus.errors.InputError` naming the first unknown solver, scheme or convection."""
+    from venosus.errors import InputError
+
+    for what, value, known in (("solver", solver, SOLVERS), ("time scheme", scheme, SCHEMES),
+                               ("convection", convection, CONVECTION)):
+        if value not in known:
+            raise InputError(f"{what} {value!r}: expected one of {', '.join(known)}")

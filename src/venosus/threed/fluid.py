@@ -6,8 +6,9 @@ Euler in time, and per time step a Picard (fixed-point) iteration on the convect
     rho/dt (u - u^n, v) + rho ((w . grad) u, v) + mu (grad u, grad v) - (p, div v) - (q, div u)
       + sum_i P_i (n, v)_{Gamma_i} + backflow = 0,            w = u^k - u_g
 
-(ALE-ready: ``u_g`` is the grid velocity of Eq. 8.10, zero for rigid walls; the FSI issue moves the
-mesh and sets it). The natural condition on each end face is ``mu du/dn - p n = -P_i n``: a uniform
+(ALE: ``u_g`` is the grid velocity of Eq. 8.10, zero for rigid walls; on a moving mesh
+:class:`venosus.threed.mesh_motion.MeshMotion` moves the geometry, sets ``u_g`` and the wall velocity
+``u_wall`` (a Dirichlet value, with lifting) and calls :meth:`NavierStokes.mesh_moved`). The natural condition on each end face is ``mu du/dn - p n = -P_i n``: a uniform
 pressure P_i (Eq. 8.17). Backflow stabilisation ``beta rho/2 |w.n|_- (u, v)`` on outlet faces keeps
 flow reversal stable.
 
@@ -117,9 +118,9 @@ class NavierStokes:
         rho, mu = fem.Constant(mesh, params.rho), fem.Constant(mesh, params.mu)
         self.k_dt = fem.Constant(mesh, params.dt)
 
-        zero = fem.Function(self.V)
+        self.u_wall = fem.Function(self.V, name="wall_velocity")  # zero: rigid no-slip (moving wall: lifting)
         wall_dofs = fem.locate_dofs_topological((W.sub(0), self.V), fdim, facet_tags.find(wall))
-        self.bcs = [fem.dirichletbc(zero, wall_dofs, W.sub(0))]
+        self.bcs = [fem.dirichletbc(self.u_wall, wall_dofs, W.sub(0))]
         for name in no_tangential:
             facets = facet_tags.find(faces[name])
             normal = self._face_normal(faces[name], n)
@@ -178,11 +179,12 @@ class NavierStokes:
             self._schur = (K, M)
         self._flux = {k: fem.form(ufl.dot(self.u_k, n) * ds(t)) for k, t in faces.items()}
         self._parea = {k: fem.form(self.p_k * ds(t)) for k, t in faces.items()}
-        self._area = {k: self._assemble(fem.form(fem.Constant(mesh, 1.0) * ds(t))) for k, t in faces.items()}
+        self._area_form = {k: fem.form(fem.Constant(mesh, 1.0) * ds(t)) for k, t in faces.items()}
+        self._area = {k: self._assemble(f) for k, f in self._area_form.items()}
         # f_k . x = outward flow through face k of the mixed vector x; -f_k is the load of P_k = 1
-        self._fvec = {}
-        for k, t in faces.items():
-            f = petsc.assemble_vector(fem.form(ufl.inner(v, n) * ds(t)))
+        self._fvec, self._fvec_form = {}, {k: fem.form(ufl.inner(v, n) * ds(t)) for k, t in faces.items()}
+        for k in faces:
+            f = petsc.assemble_vector(self._fvec_form[k])
             f.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
             self._fvec[k] = f
         self._y = {k: self.b.duplicate() for k in faces}
@@ -190,7 +192,8 @@ class NavierStokes:
         self._steps_since_G = 0
         self._refactor = True  # lagged LU: factorise at the next iteration
         # the Dirichlet values are zero (rigid no-slip wall, zero tangential velocity), so the
-        # right-hand side needs no lifting; a moving wall (ALE, FSI) must set this to True
+        # right-hand side needs no lifting; a moving wall (ALE, FSI: nonzero ``u_wall``) must set this
+        # to True (venosus.threed.mesh_motion.MeshMotion does)
         self.lifting = False
         self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver == "lagged" else None
         self.face_pressure = {k: 0.0 for k in faces}
@@ -213,6 +216,22 @@ class NavierStokes:
     def factorisations(self) -> int:
         """Factorisations of the lagged-LU solver so far (0 for the other solvers)."""
         return 0 if self._lag is None else self._lag.count
+
+    def mesh_moved(self) -> None:
+        """After a move of ``mesh.geometry.x`` (ALE): re-assemble what was assembled once on the old
+        geometry -- the constant matrix parts (viscous, divergence, mass), the face areas and the face
+        flux vectors. The forms assembled every iteration read the geometry anyway. Not updated: the
+        Krylov solver's pressure Laplacian and mass (a preconditioner only) and the face normals of
+        ``no_tangential`` (end faces, which the mesh motion keeps fixed)."""
+        t0 = time.perf_counter()
+        self._matrix.reassemble_constant()
+        self._area = {k: self._assemble(f) for k, f in self._area_form.items()}
+        for k, f in self._fvec.items():
+            with f.localForm() as loc:
+                loc.set(0)
+            petsc.assemble_vector(f, self._fvec_form[k])
+            f.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
+        self.timers["assembly"] += time.perf_counter() - t0
 
     # -- face quantities (Eq. 8.18) ------------------------------------------------------------
     def _assemble(self, form) -> float:
@@ -282,7 +301,8 @@ class NavierStokes:
         for k in self.faces:
             self._fvec[k].copy(rhs)
             rhs.scale(-1.0)
-            petsc.set_bc(rhs, self.bcs)
+            # a unit-pressure response is an increment: zero Dirichlet values (also on a moving wall)
+            petsc.set_bc(rhs, self.bcs, alpha=0.0) if self.lifting else petsc.set_bc(rhs, self.bcs)
             solve(k, rhs, self._y[k])
         rhs.destroy()
         names = list(self.faces)
@@ -296,7 +316,7 @@ class NavierStokes:
             loc.set(0)
         petsc.assemble_vector(b, self.L)
         if self.lifting:
-            petsc.apply_lifting(b, [self.a], [self.bcs])
+            petsc.apply_lifting(b, [self.a], bcs=[self.bcs])
         b.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
         petsc.set_bc(b, self.bcs)
         self.timers["assembly"] += time.perf_counter() - t0

@@ -1,0 +1,260 @@
+"""The wall solid with inertia, for a partitioned FSI coupling (thesis Sec. 8.2.2: "the density for all
+veins is set to 1200 kg m^-3"; the thesis' Abaqus run was an implicit dynamic analysis).
+
+:class:`DynamicWall` is the wall of :class:`~venosus.threed.solid.StaticWall` -- the same Eq. 8.12
+material per region, mixed P2-P1 incompressible formulation, follower lumen pressure and penalised end
+constraints (the forms of :mod:`venosus.threed.solid`, imported) -- plus the inertia ``rho_w a``.
+
+Time integration: the generalised-alpha method of Chung and Hulbert (J. Appl. Mech. 60 (1993)
+371-375, Eqs. 8, 13, 17, 25) with the user's high-frequency spectral radius ``rho_inf`` in [0, 1]::
+
+    alpha_m = (2 rho_inf - 1) / (rho_inf + 1),   alpha_f = rho_inf / (rho_inf + 1),
+    gamma = 1/2 - alpha_m + alpha_f,             beta = (1 - alpha_m + alpha_f)^2 / 4,
+
+    M a_{n+1-alpha_m} + f_int(u_{n+1-alpha_f}) = f_ext(P_{n+1-alpha_f}),
+        x_{n+1-alpha} = (1 - alpha) x_{n+1} + alpha x_n,
+    u_{n+1} = u_n + dt v_n + dt^2 [(1/2 - beta) a_n + beta a_{n+1}]     (Newmark),
+    v_{n+1} = v_n + dt [(1 - gamma) a_n + gamma a_{n+1}],
+
+so ``a_{n+1} = (u_{n+1} - u_n - dt v_n) / (beta dt^2) - (1 / (2 beta) - 1) a_n``. The unknowns of a
+step's Newton solve are ``u_{n+1}`` and the pressure multiplier ``p`` (it acts at the intermediate
+time, with the internal force), with the incompressibility ``J(u_{n+1}) = 1`` and the end penalty at
+``t_{n+1}`` (constraints, not forces). ``rho_inf = 1`` gives ``alpha_m = alpha_f = 1/2``, ``gamma =
+1/2``, ``beta = 1/4``: the trapezoidal (average-acceleration) limit, undamped and energy-conserving
+for a linear system (for this nonlinear wall the energy error is measured in the tests); ``rho_inf <
+1`` damps the high frequencies, second-order accurate throughout.
+
+The coupling API (see :mod:`venosus.coupling.solver`): :meth:`DynamicWall.step` solves one step for a
+given lumen pressure (a number or a P1 field: the fluid's interface pressure) and raises
+:class:`~venosus.errors.ConvergenceError` with the state unchanged when Newton fails;
+:meth:`~DynamicWall.checkpoint` / :meth:`~DynamicWall.restore` copy ``u, v, a, t`` (and the mixed
+solution and load); :attr:`~DynamicWall.displacement`, :meth:`~DynamicWall.interface_displacement`,
+:meth:`~DynamicWall.kinetic_energy`, :meth:`~DynamicWall.strain_energy`. Pre-stress:
+:meth:`DynamicWall.from_static` starts at rest from a StaticWall's equilibrium at a given pressure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from venosus.errors import ConvergenceError, InputError
+from venosus.threed.solid import (StaticWall, end_penalty, follower_load, newton_options,
+                                  penalty_modulus, strain_energy)
+
+#: wall density of Sec. 8.2.2 (kg/m^3)
+WALL_DENSITY = 1200.0
+
+
+def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
+    """``(alpha_m, alpha_f, gamma, beta)`` of Chung and Hulbert (1993) for spectral radius ``rho_inf``."""
+    if not 0.0 <= rho_inf <= 1.0:
+        raise InputError(f"generalised-alpha: rho_inf must lie in [0, 1], not {rho_inf}")
+    am, af = (2 * rho_inf - 1) / (rho_inf + 1), rho_inf / (rho_inf + 1)
+    return am, af, 0.5 - am + af, 0.25 * (1 - am + af) ** 2
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """One converged time step: the time reached (s), step (s), Newton iterations, final residual (N)."""
+
+    t: float
+    dt: float
+    iterations: int
+    residual: float
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """A copy of the state: time, displacement, velocity, acceleration, mixed solution, lumen load."""
+
+    t: float
+    u: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    w: np.ndarray
+    P: np.ndarray
+
+
+class DynamicWall:
+    """The wall of ``static`` (a :class:`StaticWall`, in its current state: pre-stressed if loaded)
+    with inertia of density ``density`` (kg/m^3) and generalised-alpha time stepping (``rho_inf``)."""
+
+    def __init__(self, static: StaticWall, density: float = WALL_DENSITY, rho_inf: float = 1.0):
+        import mpi4py  # noqa: F401
+        import ufl
+        from dolfinx import fem
+        from dolfinx.fem.petsc import NonlinearProblem
+
+        if not density > 0:
+            raise InputError(f"wall density must be positive, not {density} kg/m^3")
+        self.static, self.mesh, self.config = static, static.mesh, static.config
+        self.density, self.rho_inf = float(density), float(rho_inf)
+        am, af, gamma, beta = alpha_parameters(self.rho_inf)
+        self.alpha_m, self.alpha_f, self.gamma, self.beta = am, af, gamma, beta
+        mesh, cfg, self.W = self.mesh, self.config, static.W
+        self._rings = static._rings
+        self.V, self._umap = self.W.sub(0).collapse()
+        self._umap = np.asarray(self._umap)
+        self.Q = fem.functionspace(mesh, ("Lagrange", 1))
+        self.w = fem.Function(self.W)
+        self.w.x.array[:] = static.w.x.array
+        self.u_n, self.v_n, self.a_n = (fem.Function(self.V) for _ in range(3))
+        self.u_n.x.array[:] = self.w.x.array[self._umap]
+        self.P_n, self.P_new = fem.Function(self.Q), fem.Function(self.Q)
+        self.P_n.x.array[:] = float(static.P.value)
+        self.P_new.x.array[:] = float(static.P.value)
+        self.t = 0.0
+        self.reports: list[StepReport] = []
+        c = {k: fem.Constant(mesh, float(x)) for k, x in
+             dict(dt=1.0, am=am, af=af, beta=beta, rho=self.density, s=float(static.s.value)).items()}
+        self._dt = c["dt"]
+        u, p = ufl.split(self.w)
+        v, q = ufl.split(ufl.TestFunction(self.W))
+        dx = ufl.Measure("dx", domain=mesh, subdomain_data=static.cell_tags,
+                         metadata={"quadrature_degree": cfg.quadrature_degree})
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=static.facet_tags,
+                         metadata={"quadrature_degree": cfg.quadrature_degree})
+        dt, b = c["dt"], c["beta"]
+        a_new = (u - self.u_n - dt * self.v_n) / (b * dt ** 2) - (1 / (2 * b) - 1) * self.a_n
+        a_m = (1 - c["am"]) * a_new + c["am"] * self.a_n
+        u_m = (1 - c["af"]) * u + c["af"] * self.u_n
+        P_m = (1 - c["af"]) * self.P_new + c["af"] * self.P_n
+        I3 = ufl.Identity(3)
+        Fm = ufl.variable(I3 + ufl.grad(u_m))
+        Jm = ufl.det(Fm)
+        stress = sum(ufl.inner(ufl.diff(strain_energy(Fm.T * Fm, m), Fm), ufl.grad(v)) * dx(tag)
+                     for tag, m in static.materials.items())
+        residual = (c["rho"] * ufl.dot(a_m, v) * dx + stress
+                    - p * Jm * ufl.inner(ufl.inv(Fm).T, ufl.grad(v)) * dx
+                    - q * (ufl.det(I3 + ufl.grad(u)) - 1) * dx
+                    + follower_load(mesh, P_m, Fm, v, ds(static.inner))
+                    + end_penalty(mesh, static.ends, penalty_modulus(static), c["s"], u, v, ds))
+        self.problem = NonlinearProblem(
+            residual, self.w, petsc_options_prefix="venosus_solid_dynamic_",
+            form_compiler_options={"quadrature_degree": cfg.quadrature_degree},
+            petsc_options=newton_options(cfg))
+        uu = self.u_n
+        Fn = I3 + ufl.grad(uu)
+        self._strain = fem.form(sum(strain_energy(Fn.T * Fn, m) * dx(tag)
+                                    for tag, m in static.materials.items()))
+        self._kinetic = fem.form(0.5 * c["rho"] * ufl.dot(self.v_n, self.v_n) * dx)
+        fdim = mesh.topology.dim - 1
+        self._inner_dofs = fem.locate_dofs_topological(self.V, fdim, static.facet_tags.find(static.inner))
+        self._inner_dofs = self._inner_dofs[self._inner_dofs < self.V.dofmap.index_map.size_local]
+
+    @classmethod
+    def from_static(cls, static: StaticWall, pressure: float, stretch: bool = True, **kw) -> DynamicWall:
+        """At rest in ``static``'s equilibrium at lumen pressure ``pressure`` (Pa): its end
+        displacements applied first when ``stretch`` (and not yet applied), then the pressure."""
+        if stretch and float(static.s.value) < 1.0:
+            static.stretch()
+        static.load(pressure)
+        return cls(static, **kw)
+
+    # -- the time step -----------------------------------------------------------------------
+    def _set_load(self, pressure) -> None:
+        from dolfinx import fem
+
+        if isinstance(pressure, fem.Function):
+            self.P_new.interpolate(pressure)
+        elif np.ndim(pressure) == 0:
+            self.P_new.x.array[:] = float(pressure)
+        else:
+            arr = np.asarray(pressure, float)
+            n = self.Q.dofmap.index_map.size_local
+            if arr.shape != (n,):
+                raise InputError(f"dynamic wall: a pressure field needs {n} values (the owned P1 dofs), "
+                                 f"got shape {arr.shape}")
+            self.P_new.x.array[:n] = arr
+            self.P_new.x.scatter_forward()
+
+    def step(self, dt: float, pressure) -> StepReport:
+        """Advance by ``dt`` (s) with the lumen pressure ``pressure`` at the end of the step (Pa: a
+        number, the owned P1 values, or a DOLFINx Function); one Newton solve (SNES). Raises
+        :class:`ConvergenceError` (state unchanged) when SNES does not converge."""
+        if not (np.isfinite(dt) and dt > 0):
+            raise InputError(f"dynamic wall: time step must be positive, not {dt}")
+        saved = self.checkpoint()
+        self._set_load(pressure)
+        self._dt.value = float(dt)
+        # predictor: u_{n+1} = u_n + dt v_n + dt^2 / 2 a_n
+        self.w.x.array[self._umap] = (self.u_n.x.array + dt * self.v_n.x.array
+                                      + 0.5 * dt ** 2 * self.a_n.x.array)
+        snes = self.problem.solver
+        self.problem.solve()
+        reason, its = snes.getConvergedReason(), int(snes.getIterationNumber())
+        res = float(snes.getFunction()[0].norm())
+        if not (reason > 0 and np.isfinite(res) and np.all(np.isfinite(self.w.x.array))):
+            self.restore(saved)
+            raise ConvergenceError(
+                f"dynamic wall: Newton failed in the step t = {self.t:.6g} -> {self.t + dt:.6g} s "
+                f"(SNES reason {reason}, {its} iterations, residual {res:.3g})", iterations=its, residual=res)
+        u1 = self.w.x.array[self._umap]
+        u0, v0, a0 = self.u_n.x.array, self.v_n.x.array, self.a_n.x.array
+        a1 = (u1 - u0 - dt * v0) / (self.beta * dt ** 2) - (1 / (2 * self.beta) - 1) * a0
+        v1 = v0 + dt * ((1 - self.gamma) * a0 + self.gamma * a1)
+        self.u_n.x.array[:], self.v_n.x.array[:], self.a_n.x.array[:] = u1, v1, a1
+        self.P_n.x.array[:] = self.P_new.x.array
+        self.t += float(dt)
+        report = StepReport(self.t, float(dt), its, res)
+        self.reports.append(report)
+        return report
+
+    # -- coupling state ----------------------------------------------------------------------
+    def checkpoint(self) -> Checkpoint:
+        """A copy of the state (``u, v, a, t``, the mixed solution and the lumen load)."""
+        return Checkpoint(self.t, self.u_n.x.array.copy(), self.v_n.x.array.copy(),
+                          self.a_n.x.array.copy(), self.w.x.array.copy(), self.P_n.x.array.copy())
+
+    def restore(self, state: Checkpoint) -> None:
+        """Back to ``state`` (from :meth:`checkpoint` of this wall or of one on the same mesh)."""
+        self.t = state.t
+        self.u_n.x.array[:], self.v_n.x.array[:], self.a_n.x.array[:] = state.u, state.v, state.a
+        self.w.x.array[:] = state.w
+        self.P_n.x.array[:] = state.P
+        self.P_new.x.array[:] = state.P
+
+    def set_velocity(self, expr) -> None:
+        """Set the velocity to ``expr`` (a callable of the coordinates, as ``Function.interpolate``)."""
+        self.v_n.interpolate(expr)
+
+    # -- measurements ------------------------------------------------------------------------
+    @property
+    def displacement(self):
+        """The displacement ``u_n`` (a DOLFINx Function of the P2 vector space; do not modify)."""
+        return self.u_n
+
+    @property
+    def velocity(self):
+        return self.v_n
+
+    def interface_displacement(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(X, u)``: reference coordinates and displacements (m) of the owned P2 nodes of the inner
+        (lumen) surface, each ``(n, 3)``: what a coupling passes to the fluid."""
+        X = self.V.tabulate_dof_coordinates()[self._inner_dofs]
+        return X, self.u_n.x.array.reshape(-1, 3)[self._inner_dofs].copy()
+
+    def _sum(self, form) -> float:
+        from mpi4py import MPI
+        from dolfinx import fem
+
+        return float(self.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM))
+
+    def kinetic_energy(self) -> float:
+        """``int rho_w v.v / 2 dV`` (J)."""
+        return self._sum(self._kinetic)
+
+    def strain_energy(self) -> float:
+        """``int Psi(C) dV`` of Eq. 8.12 at ``u_n`` (J; the end penalty's energy is not included)."""
+        return self._sum(self._strain)
+
+    def energy(self) -> float:
+        return self.kinetic_energy() + self.strain_energy()
+
+    def inner_radius(self, name: str = "end") -> float:
+        """The mean deformed radius (m) of the inner edge of end face ``name`` (as StaticWall's)."""
+        return StaticWall.inner_radius(self, name)
+
+    _deformed_ring = StaticWall._deformed_ring

@@ -136,9 +136,16 @@ def _run(moving: bool, steps: int = 3):
 
 
 def test_zero_motion_is_bit_identical_to_the_rigid_solver():
+    """Serial: bit for bit. On several ranks two rigid runs already differ in the last bits (parallel
+    MUMPS and reductions: measured 1.5e-16 m/s on 2 ranks), so there the check is to 1e-13 relative."""
     rigid, moving = _run(False), _run(True)
     assert moving.lifting and not rigid.lifting
-    assert np.array_equal(rigid.u_n.x.array, moving.u_n.x.array)
-    assert np.array_equal(rigid.p_k.x.array, moving.p_k.x.array)
-    assert rigid.face_pressure == moving.face_pressure
     assert np.abs(rigid.u_n.x.array).max() > 1e-3  # a real flow (m/s)
+    if COMM.size == 1:
+        assert np.array_equal(rigid.u_n.x.array, moving.u_n.x.array)
+        assert np.array_equal(rigid.p_k.x.array, moving.p_k.x.array)
+        assert rigid.face_pressure == moving.face_pressure
+    else:
+        for a, b in ((rigid.u_n, moving.u_n), (rigid.p_k, moving.p_k)):
+            assert np.allclose(a.x.array, b.x.array, rtol=0, atol=1e-13 * np.abs(a.x.array).max())
+        assert rigid.face_pressure == pytest.approx(moving.face_pressure, rel=1e-13)

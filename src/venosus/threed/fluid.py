@@ -43,8 +43,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed import interface_solve, linsolve
-from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
+from venosus.threed import choices, interface_solve, linsolve
 from venosus.threed.split_matrix import SplitMatrix
 
 
@@ -69,12 +68,7 @@ class FluidParams:
     #                               levels: one matrix per step, the iterations only close the lumped coupling)
 
     def __post_init__(self):
-        if self.solver not in SOLVERS:
-            raise InputError(f"solver {self.solver!r}: expected one of {SOLVERS}")
-        if self.scheme not in SCHEMES:
-            raise InputError(f"time scheme {self.scheme!r}: expected one of {SCHEMES}")
-        if self.convection not in CONVECTION:
-            raise InputError(f"convection {self.convection!r}: expected one of {CONVECTION}")
+        choices.check(self.solver, self.scheme, self.convection)
         for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
             if getattr(self, name) < 1:
                 raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")
@@ -302,7 +296,7 @@ class NavierStokes:
             self._fvec[k].copy(rhs)
             rhs.scale(-1.0)
             # a unit-pressure response is an increment: zero Dirichlet values (also on a moving wall)
-            petsc.set_bc(rhs, self.bcs, alpha=0.0) if self.lifting else petsc.set_bc(rhs, self.bcs)
+            petsc.set_bc(rhs, self.bcs, alpha=0.0)
             solve(k, rhs, self._y[k])
         rhs.destroy()
         names = list(self.faces)

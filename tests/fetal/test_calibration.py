@@ -7,6 +7,7 @@ The independent reference of the calibrated split is its target, Haugen's measur
 from __future__ import annotations
 
 import json
+import math
 from importlib import resources
 
 import pytest
@@ -91,8 +92,8 @@ def test_the_default_case_runs_on_the_packaged_calibration(reference):
 def test_scenarios_scale_the_calibrated_value_and_keep_an_explicit_one():
     rc = REFERENCE.Rc_HeR_mmHg_s_ml
     assert load_scenario("raised_liver_resistance").Rc_HeR_mmHg_s_ml == pytest.approx(4.0 * rc)
-    ga20 = load_scenario("ga20")
-    assert ga20.Rc_HeR_mmHg_s_ml == pytest.approx(rc * weight_g(36.0) / weight_g(20.0))  # R / W
+    ga20 = load_scenario("ga20")  # the held calibration increment: Table 8.3's part / W, the rest kept
+    assert ga20.Rc_HeR_mmHg_s_ml == pytest.approx(0.16 * weight_g(36.0) / weight_g(20.0) + (rc - 0.16))
     assert ga20.ends_calibration == REFERENCE.source
     assert scale_case(FetalCase().with_ends(UNCALIBRATED), 20.0).Rc_HeR_mmHg_s_ml == \
         pytest.approx(0.16 * weight_g(36.0) / weight_g(20.0))
@@ -105,6 +106,30 @@ def test_scenarios_scale_the_calibrated_value_and_keep_an_explicit_one():
     assert load_scenario("case6", base).ends_calibration == "uncalibrated"
     with pytest.raises(InputError, match=r"parameters.ends_calibration: not a scenario parameter.*--ends FILE"):
         case_from_mapping({"ends_calibration": "x.json"}, "s.yaml")
+
+
+def test_gestational_scaling_of_rc_her_by_hand():
+    """The held calibration increment (venosus.fetal.gestation.scaled_rc_her, docs/fetal.md "Gestational
+    age"): Table 8.3's Rc_HeR scales with 1/W, the calibration's excess over it does not. By hand, Hadlock's
+    ln W = 0.578 + 0.332 GA - 0.00354 GA^2 gives ln W = 5.802 at 20 weeks, 7.94216 at 36 and 8.194 at 40."""
+    table = {r["name"]: float(r["value"]) for r in read_table("table_8_1_to_8_3_dv_model_inputs.csv")}["Rc_HeR"]
+    assert table == 0.16
+    rc = REFERENCE.Rc_HeR_mmHg_s_ml
+    w20, w40 = math.exp(5.802 - 7.94216), math.exp(8.194 - 7.94216)  # 0.11764, 1.28640
+    assert w20 == pytest.approx(weight_g(20.0) / weight_g(36.0), rel=1e-12)
+    assert w40 == pytest.approx(weight_g(40.0) / weight_g(36.0), rel=1e-12)
+    by_hand = {20: table / w20 + (rc - table), 40: table / w40 + (rc - table)}  # 1.3601 + 3.3366, 0.1244 + 3.3366
+    assert by_hand[20] == pytest.approx(4.697, abs=2e-3) and by_hand[40] == pytest.approx(3.461, abs=2e-3)
+    for ga, name in ((20, "ga20"), (40, "ga40")):
+        assert load_scenario(name).Rc_HeR_mmHg_s_ml == pytest.approx(by_hand[ga], rel=1e-9), name
+        assert scale_case(FetalCase(), float(ga)).Rc_HeR_mmHg_s_ml == pytest.approx(by_hand[ga], rel=1e-9)
+    assert load_scenario("ga20").Rc_HeR_mmHg_s_ml < rc / w20 / 6  # not R / W (29.7, which chokes the isthmus)
+    assert scale_case(FetalCase(), 36.0).Rc_HeR_mmHg_s_ml == rc  # the reference case itself
+    # on Table 8.3's ends, and below them, the whole value scales with 1/W like every lumped resistance
+    assert scale_case(FetalCase().with_ends(UNCALIBRATED), 20.0).Rc_HeR_mmHg_s_ml == pytest.approx(table / w20)
+    assert scale_case(FetalCase(Rc_HeR_mmHg_s_ml=0.08), 40.0).Rc_HeR_mmHg_s_ml == pytest.approx(0.08 / w40)
+    # Rc_IVC has no calibration: 1/W
+    assert scale_case(FetalCase(), 20.0).Rc_IVC_mmHg_s_ml == pytest.approx(FetalCase().Rc_IVC_mmHg_s_ml / w20)
 
 
 def test_ends_files_are_checked(tmp_path):

@@ -9,6 +9,7 @@ from venosus.errors import InputError
 from venosus.fetal.case import FetalCase
 from venosus.fetal.ends import UNCALIBRATED
 from venosus.fetal.gestation import scale_case
+from venosus.fetal.network import tube_law, vessel_specs
 from venosus.fetal.outputs import last_cycle, thesis_reference
 from venosus.fetal.run import run_case
 from venosus.fetal.scenarios import builtin_names, load_scenario, scenario_case
@@ -128,6 +129,45 @@ def test_gestational_scaling_reproduces_36_weeks_and_trends():
     assert young.Q0_ml_min / young.Q_UV_ml_min > ref.Q0_ml_min / ref.Q_UV_ml_min
     with pytest.raises(InputError, match="outside the scaled range"):
         scale_case(ref, 12.0)
+
+
+def _speed_index(fres) -> float:
+    """The largest |v|/c over the last cycle at the isthmus outlet (DV1's last node, probe DVin3), where
+    the flow of ga20 and ga24 became supercritical when Rc_HeR scaled with 1/W; c = sqrt(A/rho dp/dA)
+    from the run's own DV1 tube law (Bramwell-Hill)."""
+    case = fres.case
+    law = tube_law(next(s for s in vessel_specs(case) if s.name == "DV1").law_key)
+    x = np.linspace(0.3, 6.0, 4000)
+    p, dp = law.pressure(x, 1.0), law.dp_dA(x, 1.0)
+    t, c = last_cycle(fres.result.t, fres.result.probes["DVin3"], case.period_s)
+    ratio = np.interp(c["p"], p, x)
+    wave_speed = np.sqrt(ratio * np.interp(ratio, x, dp) / case.density_kg_m3)
+    return float(np.max(np.abs(c["q"] / c["A"]) / wave_speed))
+
+
+@pytest.mark.parametrize("name", ["ga20", "ga40"])
+def test_gestation_scenarios_run(name):
+    """The youngest and oldest built-in ages run to a periodic state on the packaged ends (held calibration
+    increment, docs/fetal.md) with a margin to choking, and meet the independent circuit estimate (its
+    neglected kinetic terms weigh more in the 0.5 mm isthmus of 20 weeks: 0.207 against 0.212 there)."""
+    case = load_scenario(name)
+    r = run_case(case)
+    o = r.outputs
+    assert o["periodic"]
+    est = estimate(case)
+    assert o["Qsplit_DV_IUV"] == pytest.approx(est["Qsplit_DV_IUV"], abs=0.01), name
+    assert o["Vmax_DVin_cm_s"] == pytest.approx(est["Vmax_DVin_cm_s"], rel=0.03), name
+    assert _speed_index(r) < 0.8, name  # measured 0.61 at 20 weeks; 1 is choking
+    assert 55.0 < o["Vmax_DVin_cm_s"] < 85.0, name  # Sec. 2.1.4: 60-85 cm/s in the DV (measured 64.9, 58.6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", builtin_names())
+def test_every_builtin_scenario_runs(name):
+    """Every built-in scenario (venosus fetal list) runs to a periodic state (about 4 minutes for all)."""
+    r = run_case(load_scenario(name))
+    assert r.outputs["periodic"] and 0.0 < r.outputs["Qsplit_DV_IUV"] < 1.0, name
+    assert _speed_index(r) < 0.9, name
 
 
 def test_builtin_scenarios_load():

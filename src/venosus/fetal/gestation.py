@@ -16,7 +16,22 @@ the trend at the target age to the trend at 36 weeks, so the reference case is r
   its ratio, i.e. the left liver lobe takes the rest.
 - IUV and LPV lengths and diameters: isometric growth, (W/W36)^(1/3) (no data in the thesis).
 - Lumped compliances scale with the weight and lumped resistances with its inverse, so that the
-  time constants RC of the Windkessels stay as at 36 weeks (allometric assumption, no thesis data).
+  time constants RC of the Windkessels stay as at 36 weeks (allometric assumption, no thesis data),
+  with one exception, the *held calibration increment* (:func:`scaled_rc_her`, a choice): of the HeR
+  resistance only the part up to Table 8.3's value (0.16 mmHg s/ml, the liver bed the thesis adapted
+  from Huikeshoven and Pennati, Sec. 8.2.2) scales with 1/W; what the reference-case calibration
+  (:mod:`venosus.fetal.calibration`) added above it is kept as at 36 weeks. The thesis calibrated its
+  lumped set on the reference case only (Sec. 8.2.2, "Lumped models"), so nothing says how the
+  correction varies with age. Scaled with 1/W, the 1D model's increment would be an 8.5 times larger
+  liver resistance at 20 weeks (Rc_HeR 29.7 mmHg s/ml): the lumped circuit then puts the UV pressure
+  at 15.8 mmHg (cordocentesis: 4.5 mmHg at mid gestation, Sec. 2.1.2) and asks Kiserud's 0.5 mm
+  isthmus (Sec. 2.1.4) for a mean velocity of 80 cm/s (Vmax about 117 cm/s, against the 60-85 cm/s
+  of Sec. 2.1.4), beyond what the 1D flow carries into the IVC: the isthmus outlet's transmural
+  pressure falls to 1.4 mmHg, where the wave speed is 0.85 m/s, and the flow chokes (|v| >= c,
+  ``ga20`` and ``ga24`` failed so). Held, it gives 4.70 mmHg s/ml at 20 weeks (UV pressure 9.9 mmHg,
+  Vmax 65 cm/s), at the price of a DV shunt below Sec. 2.1.3's at 20-24 weeks (Q_DV/Q_UV 0.13 and
+  0.24 against 0.36 and 0.34), which that isthmus cannot carry at the velocities the thesis quotes.
+  docs/fetal.md ("Rc_HeR with gestational age") compares the two rules.
 - Heart period, IVC pulsation, reservoir pressures and wall properties: unchanged (no data).
 """
 
@@ -26,9 +41,14 @@ import math
 
 from venosus.errors import InputError
 from venosus.fetal.case import FetalCase
+from venosus.thesis import INPUTS
 
 GA_RANGE = (20.0, 40.0)
 REFERENCE_GA = 36.0
+#: Table 8.3's HeR resistance (mmHg s/ml): the part of a case's Rc_HeR that scales with 1/W
+RC_HER_TABLE = INPUTS.Rc_HeR_mmHg_s_ml
+#: the name of the Rc_HeR rule of :func:`scaled_rc_her` (docs/fetal.md, "Gestational age")
+RC_HER_RULE = "held calibration increment"
 
 
 def weight_g(ga: float) -> float:
@@ -56,6 +76,16 @@ def shunt_fraction(ga: float) -> float:
     return 0.30 + (0.20 - 0.30) * (ga - 20.0) / 20.0
 
 
+def scaled_rc_her(rc: float, w: float) -> float:
+    """The HeR resistance (mmHg s/ml) at the weight ratio ``w = W(GA) / W(36 weeks)`` of a 36-week value
+    ``rc``, by the held calibration increment (:data:`RC_HER_RULE`): the part up to Table 8.3's value
+    (:data:`RC_HER_TABLE`) scales with 1/W, the excess over it (the reference-case calibration) is kept,
+    ``min(rc, T) / w + max(rc - T, 0)``. On Table 8.3's ends (``--uncalibrated``) and below them this
+    is ``rc / w``, as for every other lumped resistance."""
+    part = min(rc, RC_HER_TABLE)
+    return part / w + (rc - part)
+
+
 def scale_case(ref: FetalCase, ga: float) -> FetalCase:
     """The reference case scaled to gestational age ``ga`` (weeks)."""
     if not GA_RANGE[0] <= ga <= GA_RANGE[1]:
@@ -77,5 +107,5 @@ def scale_case(ref: FetalCase, ga: float) -> FetalCase:
         Q_UV_ml_min=q_uv, Q_HeL_ml_min=q_uv - q0,
         C_UV_ml_mmHg=ref.C_UV_ml_mmHg * w, C_IVC_ml_mmHg=ref.C_IVC_ml_mmHg * w,
         C_HeR_ml_mmHg=ref.C_HeR_ml_mmHg * w,
-        Rc_IVC_mmHg_s_ml=ref.Rc_IVC_mmHg_s_ml / w, Rc_HeR_mmHg_s_ml=ref.Rc_HeR_mmHg_s_ml / w,
+        Rc_IVC_mmHg_s_ml=ref.Rc_IVC_mmHg_s_ml / w, Rc_HeR_mmHg_s_ml=scaled_rc_her(ref.Rc_HeR_mmHg_s_ml, w),
     )

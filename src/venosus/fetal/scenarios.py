@@ -15,8 +15,10 @@ Built-in scenarios live in ``venosus/data/scenarios/`` and are named by file ste
 
 A scenario starts from ``base`` (default :class:`~venosus.fetal.case.FetalCase`, the reference case on
 the packaged ends calibration; ``FetalCase().with_ends(...)`` for ``--ends FILE`` / ``--uncalibrated``).
-So the calibrated ``Rc_HeR`` is what a scenario's gestational scaling (``Rc / W``) and ``scale:``
-multiply, and a scenario whose ``parameters:`` give ``Rc_HeR_mmHg_s_ml`` keeps that value.
+So the calibrated ``Rc_HeR`` is what a scenario's ``scale:`` multiplies and its gestational scaling
+scales (the held calibration increment, :func:`venosus.fetal.gestation.scaled_rc_her`: Table 8.3's
+part with 1/W, the calibration's excess over it kept), and a scenario whose ``parameters:`` give
+``Rc_HeR_mmHg_s_ml`` keeps that value.
 """
 
 from __future__ import annotations

@@ -23,6 +23,10 @@ def test_lead_names_the_reference_and_the_largest_departures(fres):
     assert why.startswith(f"Largest departures: {worst['key']} ")
     assert f"{100 * worst['relative_difference']:+.0f} %" in why
     assert "Why the 1D model differs" in why
+    # the diameter departures (DPI) quote the run's own mean DV pressures, not a fixed number
+    o = fres.outputs
+    assert "DPI_DVin" in why and f"stiff at the run's mean DV pressures, {o['p_DVout_mmHg']:.1f}-" \
+        f"{o['p_DVin_mmHg']:.1f} mmHg" in why
 
 
 def test_lead_without_a_thesis_row_says_model_only():

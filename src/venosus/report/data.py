@@ -126,13 +126,16 @@ def ivc_end_drop(fres) -> dict:
             "portocaval_gradient_mmHg": fres.outputs.get("portocaval_gradient_mmHg", float("nan"))}
 
 
-#: why the 1D model departs from the 3D FSI model, per kind of output (report.html, "Why the 1D model differs")
+#: why the 1D model departs from the 3D FSI model, per kind of output (report.html, "Why the 1D model differs");
+#: {drop}: :func:`ivc_end_drop`'s series-impedance part, {p_dvin} / {p_dvout}: the run's cycle-mean DV inlet
+#: and outlet pressures (mmHg; 7.8 / 7.1 on the calibrated reference case, 5.9 / 5.3 on Table 8.3's ends)
 DEPARTURE_REASONS = {
     "flow": "no 3D isthmus jet, and the Windkessel series impedance rho c/A that dissipates {drop:.2f} mmHg of "
             "mean pressure at the DV outlet",
     "velocity": "Vmax = Vmean/h with an assumed h, and the flow limited by the series impedance rho c/A",
     "pulsatility": "the pulsation of a 1D wave model with an assumed h (no 3D jet or secondary flow)",
-    "diameter": "the wall law of a straight, locally loaded tube (stiff at the model's 5-6 mmHg), not the 3D solid",
+    "diameter": "the wall law of a straight, locally loaded tube (stiff at the run's mean DV pressures, "
+                "{p_dvout:.1f}-{p_dvin:.1f} mmHg), not the 3D solid",
 }
 
 
@@ -162,6 +165,9 @@ def lead(fres) -> tuple[str, str]:
         d = digits(r["unit"], r["key"])
         groups.setdefault(_kind(r["key"]), []).append(
             f"{r['key']} {r['model']:.{d}f} vs {r['thesis']:.{d}f} ({100 * r['relative_difference']:+.0f} %)")
-    parts = [f"{', '.join(items)}: {DEPARTURE_REASONS[kind].format(drop=drop)}" for kind, items in groups.items()]
+    o = fres.outputs
+    parts = [f"{', '.join(items)}: "
+             f"{DEPARTURE_REASONS[kind].format(drop=drop, p_dvin=o['p_DVin_mmHg'], p_dvout=o['p_DVout_mmHg'])}"
+             for kind, items in groups.items()]
     why = f"Largest departures: {'; '.join(parts)} (report.html, section 'Why the 1D model differs')."
     return what, why

@@ -12,7 +12,10 @@ only inside the functions that need them.
   (through :mod:`venosus.clinical`)
 - :mod:`venosus.threed.pipe`, :mod:`venosus.threed.cfd`: verification tubes and the bifurcation run
 - :mod:`venosus.threed.solid`, :mod:`venosus.threed.solid_tube`: the static hyperelastic wall solid
-  (Eq. 8.12, Table 8.2) and its straight-tube check
+  (Eq. 8.12, Table 8.2) and its straight-tube check; :mod:`venosus.threed.solid_dynamic`: the same wall
+  with inertia (generalised-alpha), for FSI
+- :mod:`venosus.threed.mesh_motion`: ALE mesh motion by harmonic extension, with the grid velocity and
+  a cell-quality check
 - :mod:`venosus.threed.wall_static`: the static analysis of the bifurcation's wall, Zc(P) per interface (Fig. 8.5)
 - :mod:`venosus.threed.calibration`: the reference-case calibration of the lumped ends (Sec. 8.2.2)
 """

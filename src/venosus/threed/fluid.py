@@ -344,7 +344,9 @@ class NavierStokes:
             ratio = dt_now / self._dt_old
             self.u_k.x.array[:] = un + ratio * (un - self._u_nm1)
             P = P + ratio * (P - self._P_nm1)
-        self._w_ext.x.array[:] = self.u_k.x.array
+        # extrapolated convection: w = u^n with backward Euler (the semi-implicit Euler scheme; its linear
+        # extrapolation failed on the bifurcation at t = 0.47 s), the linear extrapolation with BDF2
+        self._w_ext.x.array[:] = self.u_k.x.array if bdf2 else un
         self.linear_iterations = 0
         refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
                    or self.last_iterations > 6)
@@ -359,6 +361,8 @@ class NavierStokes:
             if lagged:
                 if self._refactor:
                     self._factorise()
+                elif self._extrapolated and it == 1:  # the step's matrix is final: its exact G (GMRES)
+                    self._refresh_jacobian()
             else:
                 if krylov:
                     self.ksp.getPC().setReusePreconditioner(it > 1)

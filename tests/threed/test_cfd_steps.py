@@ -18,8 +18,9 @@ from venosus.threed import cfd  # noqa: E402
 @pytest.fixture(scope="module")
 def three_steps(tmp_path_factory):
     out = tmp_path_factory.mktemp("cfd-steps")
+    # D_isthmus given (case 2's calibrated value, docs/threed.md): no isthmus calibration, a cheaper setup
     cfg = cfd.CFDConfig(case=2, grid=1, cycles=1, t_ramp=0.01, max_steps=5, fields_every=0, scheme="bdf2",
-                        convection="extrapolated")
+                        convection="extrapolated", geometry={"D_isthmus": 1.449})
     return cfd.run(MPI.COMM_WORLD, cfg, out, log=lambda m: None), out
 
 

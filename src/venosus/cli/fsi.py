@@ -80,6 +80,9 @@ def register(sub) -> None:
     t.add_argument("--out", type=Path, default=Path("out/tube1d"), metavar="DIR",
                    help="output folder (default: out/tube1d)")
     t.set_defaults(func=cmd_tube1d)
+    from venosus.cli import fsi_tube
+
+    fsi_tube.register(fsi)
 
 
 # -- the command -------------------------------------------------------------------------------------

@@ -55,6 +55,16 @@ def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
     return am, af, 0.5 - am + af, 0.25 * (1 - am + af) ** 2
 
 
+def new_acceleration(u1, u0, v0, a0, dt, beta):
+    """The Newmark acceleration ``a_{n+1}`` of the displacement ``u_{n+1}`` (UFL or numpy alike)."""
+    return (u1 - u0 - dt * v0) / (beta * dt ** 2) - (1 / (2 * beta) - 1) * a0
+
+
+def new_velocity(v0, a0, a1, dt, gamma):
+    """The Newmark velocity ``v_{n+1} = v_n + dt [(1 - gamma) a_n + gamma a_{n+1}]``."""
+    return v0 + dt * ((1 - gamma) * a0 + gamma * a1)
+
+
 @dataclass(frozen=True)
 class StepReport:
     """One converged time step: the time reached (s), step (s), Newton iterations, final residual (N)."""
@@ -77,81 +87,17 @@ class Checkpoint:
     P: np.ndarray
 
 
-class DynamicWall:
-    """The wall of ``static`` (a :class:`StaticWall`, in its current state: pre-stressed if loaded)
-    with inertia of density ``density`` (kg/m^3) and generalised-alpha time stepping (``rho_inf``)."""
+class AlphaWall:
+    """What every generalised-alpha wall shares: the time step, its checkpoint, the measurements.
 
-    def __init__(self, static: StaticWall, density: float = WALL_DENSITY, rho_inf: float = 1.0):
-        import mpi4py  # noqa: F401
-        import ufl
-        from dolfinx import fem
-        from dolfinx.fem.petsc import NonlinearProblem
+    A subclass builds ``mesh, W, w`` (the unknown: ``u_{n+1}``, with the pressure multiplier for a
+    mixed space), ``V, _umap`` (the displacement space and its dofs in ``W``), ``Q`` (P1, the lumen
+    load), ``u_n, v_n, a_n, P_n, P_new``, the generalised-alpha numbers of :func:`alpha_parameters`,
+    ``_dt`` (the step's ``fem.Constant``), ``problem`` (a SNES ``NonlinearProblem`` of the residual),
+    the forms ``_strain, _kinetic`` and ``_inner_dofs`` (the owned displacement dofs of the lumen
+    surface), and ``label`` (the name in messages)."""
 
-        if not density > 0:
-            raise InputError(f"wall density must be positive, not {density} kg/m^3")
-        self.static, self.mesh, self.config = static, static.mesh, static.config
-        self.density, self.rho_inf = float(density), float(rho_inf)
-        am, af, gamma, beta = alpha_parameters(self.rho_inf)
-        self.alpha_m, self.alpha_f, self.gamma, self.beta = am, af, gamma, beta
-        mesh, cfg, self.W = self.mesh, self.config, static.W
-        self._rings = static._rings
-        self.V, self._umap = self.W.sub(0).collapse()
-        self._umap = np.asarray(self._umap)
-        self.Q = fem.functionspace(mesh, ("Lagrange", 1))
-        self.w = fem.Function(self.W)
-        self.w.x.array[:] = static.w.x.array
-        self.u_n, self.v_n, self.a_n = (fem.Function(self.V) for _ in range(3))
-        self.u_n.x.array[:] = self.w.x.array[self._umap]
-        self.P_n, self.P_new = fem.Function(self.Q), fem.Function(self.Q)
-        self.P_n.x.array[:] = float(static.P.value)
-        self.P_new.x.array[:] = float(static.P.value)
-        self.t = 0.0
-        self.reports: list[StepReport] = []
-        c = {k: fem.Constant(mesh, float(x)) for k, x in
-             dict(dt=1.0, am=am, af=af, beta=beta, rho=self.density, s=float(static.s.value)).items()}
-        self._dt = c["dt"]
-        u, p = ufl.split(self.w)
-        v, q = ufl.split(ufl.TestFunction(self.W))
-        dx = ufl.Measure("dx", domain=mesh, subdomain_data=static.cell_tags,
-                         metadata={"quadrature_degree": cfg.quadrature_degree})
-        ds = ufl.Measure("ds", domain=mesh, subdomain_data=static.facet_tags,
-                         metadata={"quadrature_degree": cfg.quadrature_degree})
-        dt, b = c["dt"], c["beta"]
-        a_new = (u - self.u_n - dt * self.v_n) / (b * dt ** 2) - (1 / (2 * b) - 1) * self.a_n
-        a_m = (1 - c["am"]) * a_new + c["am"] * self.a_n
-        u_m = (1 - c["af"]) * u + c["af"] * self.u_n
-        P_m = (1 - c["af"]) * self.P_new + c["af"] * self.P_n
-        I3 = ufl.Identity(3)
-        Fm = ufl.variable(I3 + ufl.grad(u_m))
-        Jm = ufl.det(Fm)
-        stress = sum(ufl.inner(ufl.diff(strain_energy(Fm.T * Fm, m), Fm), ufl.grad(v)) * dx(tag)
-                     for tag, m in static.materials.items())
-        residual = (c["rho"] * ufl.dot(a_m, v) * dx + stress
-                    - p * Jm * ufl.inner(ufl.inv(Fm).T, ufl.grad(v)) * dx
-                    - q * (ufl.det(I3 + ufl.grad(u)) - 1) * dx
-                    + follower_load(mesh, P_m, Fm, v, ds(static.inner))
-                    + end_penalty(mesh, static.ends, penalty_modulus(static), c["s"], u, v, ds))
-        self.problem = NonlinearProblem(
-            residual, self.w, petsc_options_prefix="venosus_solid_dynamic_",
-            form_compiler_options={"quadrature_degree": cfg.quadrature_degree},
-            petsc_options=newton_options(cfg))
-        uu = self.u_n
-        Fn = I3 + ufl.grad(uu)
-        self._strain = fem.form(sum(strain_energy(Fn.T * Fn, m) * dx(tag)
-                                    for tag, m in static.materials.items()))
-        self._kinetic = fem.form(0.5 * c["rho"] * ufl.dot(self.v_n, self.v_n) * dx)
-        fdim = mesh.topology.dim - 1
-        self._inner_dofs = fem.locate_dofs_topological(self.V, fdim, static.facet_tags.find(static.inner))
-        self._inner_dofs = self._inner_dofs[self._inner_dofs < self.V.dofmap.index_map.size_local]
-
-    @classmethod
-    def from_static(cls, static: StaticWall, pressure: float, stretch: bool = True, **kw) -> DynamicWall:
-        """At rest in ``static``'s equilibrium at lumen pressure ``pressure`` (Pa): its end
-        displacements applied first when ``stretch`` (and not yet applied), then the pressure."""
-        if stretch and float(static.s.value) < 1.0:
-            static.stretch()
-        static.load(pressure)
-        return cls(static, **kw)
+    label = "wall"
 
     # -- the time step -----------------------------------------------------------------------
     def _set_load(self, pressure) -> None:
@@ -165,7 +111,7 @@ class DynamicWall:
             arr = np.asarray(pressure, float)
             n = self.Q.dofmap.index_map.size_local
             if arr.shape != (n,):
-                raise InputError(f"dynamic wall: a pressure field needs {n} values (the owned P1 dofs), "
+                raise InputError(f"{self.label}: a pressure field needs {n} values (the owned P1 dofs), "
                                  f"got shape {arr.shape}")
             self.P_new.x.array[:n] = arr
             self.P_new.x.scatter_forward()
@@ -175,7 +121,7 @@ class DynamicWall:
         number, the owned P1 values, or a DOLFINx Function); one Newton solve (SNES). Raises
         :class:`ConvergenceError` (state unchanged) when SNES does not converge."""
         if not (np.isfinite(dt) and dt > 0):
-            raise InputError(f"dynamic wall: time step must be positive, not {dt}")
+            raise InputError(f"{self.label}: time step must be positive, not {dt}")
         saved = self.checkpoint()
         self._set_load(pressure)
         self._dt.value = float(dt)
@@ -189,12 +135,12 @@ class DynamicWall:
         if not (reason > 0 and np.isfinite(res) and np.all(np.isfinite(self.w.x.array))):
             self.restore(saved)
             raise ConvergenceError(
-                f"dynamic wall: Newton failed in the step t = {self.t:.6g} -> {self.t + dt:.6g} s "
+                f"{self.label}: Newton failed in the step t = {self.t:.6g} -> {self.t + dt:.6g} s "
                 f"(SNES reason {reason}, {its} iterations, residual {res:.3g})", iterations=its, residual=res)
         u1 = self.w.x.array[self._umap]
         u0, v0, a0 = self.u_n.x.array, self.v_n.x.array, self.a_n.x.array
-        a1 = (u1 - u0 - dt * v0) / (self.beta * dt ** 2) - (1 / (2 * self.beta) - 1) * a0
-        v1 = v0 + dt * ((1 - self.gamma) * a0 + self.gamma * a1)
+        a1 = new_acceleration(u1, u0, v0, a0, dt, self.beta)
+        v1 = new_velocity(v0, a0, a1, dt, self.gamma)
         self.u_n.x.array[:], self.v_n.x.array[:], self.a_n.x.array[:] = u1, v1, a1
         self.P_n.x.array[:] = self.P_new.x.array
         self.t += float(dt)
@@ -252,6 +198,84 @@ class DynamicWall:
 
     def energy(self) -> float:
         return self.kinetic_energy() + self.strain_energy()
+
+
+class DynamicWall(AlphaWall):
+    """The wall of ``static`` (a :class:`StaticWall`, in its current state: pre-stressed if loaded)
+    with inertia of density ``density`` (kg/m^3) and generalised-alpha time stepping (``rho_inf``)."""
+
+    label = "dynamic wall"
+
+    def __init__(self, static: StaticWall, density: float = WALL_DENSITY, rho_inf: float = 1.0):
+        import mpi4py  # noqa: F401
+        import ufl
+        from dolfinx import fem
+        from dolfinx.fem.petsc import NonlinearProblem
+
+        if not density > 0:
+            raise InputError(f"wall density must be positive, not {density} kg/m^3")
+        self.static, self.mesh, self.config = static, static.mesh, static.config
+        self.density, self.rho_inf = float(density), float(rho_inf)
+        am, af, gamma, beta = alpha_parameters(self.rho_inf)
+        self.alpha_m, self.alpha_f, self.gamma, self.beta = am, af, gamma, beta
+        mesh, cfg, self.W = self.mesh, self.config, static.W
+        self._rings = static._rings
+        self.V, self._umap = self.W.sub(0).collapse()
+        self._umap = np.asarray(self._umap)
+        self.Q = fem.functionspace(mesh, ("Lagrange", 1))
+        self.w = fem.Function(self.W)
+        self.w.x.array[:] = static.w.x.array
+        self.u_n, self.v_n, self.a_n = (fem.Function(self.V) for _ in range(3))
+        self.u_n.x.array[:] = self.w.x.array[self._umap]
+        self.P_n, self.P_new = fem.Function(self.Q), fem.Function(self.Q)
+        self.P_n.x.array[:] = float(static.P.value)
+        self.P_new.x.array[:] = float(static.P.value)
+        self.t = 0.0
+        self.reports: list[StepReport] = []
+        c = {k: fem.Constant(mesh, float(x)) for k, x in
+             dict(dt=1.0, am=am, af=af, beta=beta, rho=self.density, s=float(static.s.value)).items()}
+        self._dt = c["dt"]
+        u, p = ufl.split(self.w)
+        v, q = ufl.split(ufl.TestFunction(self.W))
+        dx = ufl.Measure("dx", domain=mesh, subdomain_data=static.cell_tags,
+                         metadata={"quadrature_degree": cfg.quadrature_degree})
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=static.facet_tags,
+                         metadata={"quadrature_degree": cfg.quadrature_degree})
+        a_new = new_acceleration(u, self.u_n, self.v_n, self.a_n, c["dt"], c["beta"])
+        a_m = (1 - c["am"]) * a_new + c["am"] * self.a_n
+        u_m = (1 - c["af"]) * u + c["af"] * self.u_n
+        P_m = (1 - c["af"]) * self.P_new + c["af"] * self.P_n
+        I3 = ufl.Identity(3)
+        Fm = ufl.variable(I3 + ufl.grad(u_m))
+        Jm = ufl.det(Fm)
+        stress = sum(ufl.inner(ufl.diff(strain_energy(Fm.T * Fm, m), Fm), ufl.grad(v)) * dx(tag)
+                     for tag, m in static.materials.items())
+        residual = (c["rho"] * ufl.dot(a_m, v) * dx + stress
+                    - p * Jm * ufl.inner(ufl.inv(Fm).T, ufl.grad(v)) * dx
+                    - q * (ufl.det(I3 + ufl.grad(u)) - 1) * dx
+                    + follower_load(mesh, P_m, Fm, v, ds(static.inner))
+                    + end_penalty(mesh, static.ends, penalty_modulus(static), c["s"], u, v, ds))
+        self.problem = NonlinearProblem(
+            residual, self.w, petsc_options_prefix="venosus_solid_dynamic_",
+            form_compiler_options={"quadrature_degree": cfg.quadrature_degree},
+            petsc_options=newton_options(cfg))
+        uu = self.u_n
+        Fn = I3 + ufl.grad(uu)
+        self._strain = fem.form(sum(strain_energy(Fn.T * Fn, m) * dx(tag)
+                                    for tag, m in static.materials.items()))
+        self._kinetic = fem.form(0.5 * c["rho"] * ufl.dot(self.v_n, self.v_n) * dx)
+        fdim = mesh.topology.dim - 1
+        self._inner_dofs = fem.locate_dofs_topological(self.V, fdim, static.facet_tags.find(static.inner))
+        self._inner_dofs = self._inner_dofs[self._inner_dofs < self.V.dofmap.index_map.size_local]
+
+    @classmethod
+    def from_static(cls, static: StaticWall, pressure: float, stretch: bool = True, **kw) -> DynamicWall:
+        """At rest in ``static``'s equilibrium at lumen pressure ``pressure`` (Pa): its end
+        displacements applied first when ``stretch`` (and not yet applied), then the pressure."""
+        if stretch and float(static.s.value) < 1.0:
+            static.stretch()
+        static.load(pressure)
+        return cls(static, **kw)
 
     def inner_radius(self, name: str = "end") -> float:
         """The mean deformed radius (m) of the inner edge of end face ``name`` (as StaticWall's)."""

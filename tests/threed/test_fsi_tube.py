@@ -92,11 +92,6 @@ def test_front_time_closed_form():
     assert front_time(t, np.zeros_like(t)) is None
 
 
-def lame_inner_displacement(p, a, b, E, nu):
-    """Lame's thick cylinder in plane strain (axial strain 0): u_r(a) for inner pressure p."""
-    return (1 + nu) * p * a ** 2 / (E * (b ** 2 - a ** 2)) * ((1 - 2 * nu) * a + b ** 2 / a)
-
-
 @pytest.fixture(scope="module")
 def long_wall_mesh():
     return tube_meshes(COMM, TubeBenchmark(), 2e-3)
@@ -115,8 +110,12 @@ def test_linear_wall_quasi_static_against_lame(long_wall_mesh):
     plane strain, so its lumen displacement is Lame's (0.121 mm at 1333.2 Pa)."""
     b = TubeBenchmark()
     _, _, sm, sf = long_wall_mesh
-    expected = lame_inner_displacement(b.pressure, b.radius, b.radius + b.thickness, b.E, b.nu)
-    assert expected == pytest.approx(1.208e-4, rel=2e-3)  # by hand in the module docstring's numbers
+    expected = b.lame_displacement(b.pressure)
+    # by hand: (1.3 * 1333.2 / 3e5) * (25 / 11) * (0.4 * 5e-3 + 36e-6 / 5e-3) = 1.2079e-4 m
+    assert expected == pytest.approx(1.3 * 1333.2 / 3e5 * 25 / 11 * (0.4 * 5e-3 + 36e-6 / 5e-3), rel=1e-12)
+    assert expected == pytest.approx(1.2079e-4, rel=1e-4)
+    # its wave speed 1 / sqrt(rho D), D = 2 u / (R p): sqrt(5e-3 * 1333.2 / (2 * 1000 * 1.2079e-4)) = 5.253 m/s
+    assert b.lame_wave_speed == pytest.approx(5.253, rel=1e-3)
     out = {}
     for material in ("linear", "svk"):
         wall = ElasticWall(sm, sf, SOLID_TAGS["inner"], (SOLID_TAGS["start"], SOLID_TAGS["end"]), b.E, b.nu,
@@ -130,13 +129,14 @@ def test_linear_wall_quasi_static_against_lame(long_wall_mesh):
     assert out["svk"][0] == pytest.approx(out["linear"][0], rel=0.05)
 
 
-def short_run(algorithm, tolerance=1e-6, solver="lagged"):
+def short_run(algorithm, tolerance=1e-6, solver="lagged", outlet=None):
     conv = Convergence(RelativeNorm(tolerance) | AbsoluteNorm(1e-14), max_iterations=200)
-    run = TubeFSI(COMM, SHORT, TubeNumerics(solver=solver), algorithm, Linear(), conv)
+    run = TubeFSI(COMM, SHORT, TubeNumerics(solver=solver), algorithm, Linear(), conv, outlet=outlet)
     run.coupled.initialise()
     return run
 
 
+@pytest.mark.slow
 def test_aitken_and_iqnils_reach_the_same_interface():
     """Two steps of the short tube: both coupled solutions agree to the coupling tolerance's order."""
     xs, its = {}, {}
@@ -152,14 +152,26 @@ def test_aitken_and_iqnils_reach_the_same_interface():
     assert its["iqn"] < its["aitken"]
 
 
+def windkessel():
+    """A lumped outlet with a state (the capacitor): R1 = rho c / A of the tube, R2 = 10 R1, C = 1e-10."""
+    from venosus.lumped import Windkessel3
+    from venosus.threed.coupling import LumpedEnd
+
+    r1 = SHORT.rho * SHORT.lame_wave_speed / (np.pi * SHORT.radius ** 2)
+    wk = Windkessel3(R1=r1, R2=10 * r1, C=1e-10)
+    return LumpedEnd(wk, wk.state_at(0.0, 0.0))
+
+
 def test_restart_four_steps_equal_two_plus_two():
-    """The exact direct fluid solver (no lagged factorisation outside the checkpoint): bit for bit."""
-    a = short_run(IQNILS(LeastSquaresModel(q=2)), 1e-4, "direct")
+    """The exact direct fluid solver (no lagged factorisation outside the checkpoint) and a lumped
+    Windkessel outlet (its state in the checkpoint): bit for bit."""
+    a = short_run(IQNILS(LeastSquaresModel(q=2)), 1e-4, "direct", windkessel())
     a.coupled.run(4)
-    b = short_run(IQNILS(LeastSquaresModel(q=2)), 1e-4, "direct")
+    b = short_run(IQNILS(LeastSquaresModel(q=2)), 1e-4, "direct", windkessel())
     b.coupled.run(2)
     state = pickle.loads(pickle.dumps(b.coupled.save_checkpoint()))
-    c = short_run(IQNILS(LeastSquaresModel(q=2)), 1e-4, "direct")
+    assert state.fluid["law"]["outlet"].q != 0.0  # the outlet block has taken flow
+    c = short_run(IQNILS(LeastSquaresModel(q=2)), 1e-4, "direct", windkessel())
     c.coupled.restore_checkpoint(state)
     c.coupled.run(2)
     assert c.coupled.n == 4
@@ -168,3 +180,5 @@ def test_restart_four_steps_equal_two_plus_two():
                                atol=1e-12 * np.abs(a.coupled.x["displacement"]).max())
     np.testing.assert_allclose(c.fluid.fluid.p_k.x.array, a.fluid.fluid.p_k.x.array, rtol=0,
                                atol=1e-10 * np.abs(a.fluid.fluid.p_k.x.array).max())
+    wa, wc = a.fluid.law.ends["outlet"].state, c.fluid.law.ends["outlet"].state
+    assert (wc.p, wc.q) == pytest.approx((wa.p, wa.q), rel=1e-10, abs=1e-20)

@@ -218,7 +218,9 @@ def cmd_tube(args) -> int:
         "min_coupling_iterations": int(np.min(its)) if n_done else None,
         "total_coupling_iterations": int(np.sum(its)),
         "wave_speed_m_s": speed["c"], "wave_speed_method": WAVE_SPEED_METHOD,
-        "moens_korteweg_m_s": bench.moens_korteweg,
+        "moens_korteweg_m_s": bench.moens_korteweg, "lame_wave_speed_m_s": bench.lame_wave_speed,
+        "wave_speed_relative_to_lame": None if speed["c"] is None else speed["c"] / bench.lame_wave_speed - 1,
+        "lame_dr_mm_at_inlet_pressure": bench.lame_displacement(bench.pressure) * 1e3,
         "wave_speed_relative_to_moens_korteweg": None if speed["c"] is None else speed["c"] / bench.moens_korteweg - 1,
         "t_front_quarter_s": speed["t1"], "t_front_three_quarters_s": speed["t2"],
         "max_dr_mid_mm": float(np.max(hist[:, col["dr_mid_mm"]])) if n_done else None,
@@ -258,7 +260,8 @@ def cmd_tube(args) -> int:
         raise err from None
     c_text = ("not measured (the front has not passed both probes)" if speed["c"] is None else
               f"{speed['c']:.3f} m/s ({summary['wave_speed_relative_to_moens_korteweg']:+.1%} against "
-              f"Moens-Korteweg {bench.moens_korteweg:.3f} m/s)")
+              f"Moens-Korteweg {bench.moens_korteweg:.3f} m/s, "
+              f"{summary['wave_speed_relative_to_lame']:+.1%} against Lame's thick wall {bench.lame_wave_speed:.3f} m/s)")
     say(f"fsi tube ({name}): {n_done} steps converged, {summary['mean_coupling_iterations']:.2f} coupling iterations "
         f"per step (max {summary['max_coupling_iterations']}), {wall_time:.0f} s; wave speed {c_text}; "
         f"{len(done)} files in {out}/")

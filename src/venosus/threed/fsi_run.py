@@ -52,13 +52,18 @@ class TubeNumerics:
 
 class TubeFSI:
     """The coupled flexible tube (see the module docstring); ``algorithm``, ``predictor`` and
-    ``convergence`` are the :mod:`venosus.coupling` components of the coupled solver."""
+    ``convergence`` are the :mod:`venosus.coupling` components of the coupled solver. ``outlet``: a
+    :class:`venosus.threed.coupling.LumpedEnd` on the outlet instead of the benchmark's zero pressure
+    (the inlet then is a zero resistance to the inlet pressure: the same pulse, through the lumped path)."""
 
-    def __init__(self, comm, bench: TubeBenchmark, numerics: TubeNumerics, algorithm, predictor, convergence):
+    def __init__(self, comm, bench: TubeBenchmark, numerics: TubeNumerics, algorithm, predictor, convergence,
+                 outlet=None):
         from venosus.coupling import CoupledSolver
         from venosus.threed.fluid import FluidParams, NavierStokes
         from venosus.threed.fsi_interface import InterfaceNodes, match
-        from venosus.threed.fsi_solvers import FluidSolver, SolidSolver
+        from venosus.lumped import Resistance, ResistanceState
+        from venosus.threed.coupling import LumpedEnd
+        from venosus.threed.fsi_solvers import FluidSolver, LumpedFaces, PrescribedPressures, SolidSolver
         from venosus.threed.mesh_motion import MeshMotion
         from venosus.threed.solid_elastic import ElasticWall
 
@@ -83,11 +88,10 @@ class TubeFSI:
         match(np_f, np_s)
         self.nodes_u, self.nodes_p = nu_f, np_f
 
-        def ends(t):
-            p_in = bench.inlet_pressure(t)
-            return lambda Q, P3: {"inlet": (p_in, 0.0), "outlet": (0.0, 0.0)}
-
-        self.fluid = FluidSolver(self.ns, self.motion, nu_f, np_f, ends)
+        law = PrescribedPressures({"inlet": bench.inlet_pressure, "outlet": lambda t: 0.0}) if outlet is None \
+            else LumpedFaces({"outlet": outlet, "inlet": LumpedEnd(Resistance(0.0), ResistanceState(0.0, 0.0, 0.0),
+                                                                    forcing=bench.inlet_pressure)})
+        self.fluid = FluidSolver(self.ns, self.motion, nu_f, np_f, law)
         self.solid = SolidSolver(self.wall, nu_s, np_s)
         self.coupled = CoupledSolver(self.fluid, self.solid, algorithm, predictor, convergence, dt=bench.dt,
                                      keep_history=False)

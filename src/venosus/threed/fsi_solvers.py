@@ -10,6 +10,11 @@ rank in the canonical node order of :mod:`venosus.threed.fsi_interface`:
   (:class:`~venosus.threed.fluid.NavierStokes`) and gives ``{"pressure": (n_p,)}`` (Pa, at the
   interface's P1 nodes). The load on the wall is the fluid pressure; the viscous traction, about
   ``mu U / R ~ 1e-3`` of it in the flexible tube, is left out.
+* the fluid's end faces follow a *face law*: :class:`PrescribedPressures` (the flexible tube: a
+  pressure per face as a function of time) or :class:`LumpedFaces` (the lumped blocks of
+  :class:`venosus.threed.coupling.LumpedEnd` on the faces, Eqs. 8.17-8.18: coupled implicitly in
+  every flow iteration with the current face area ``A**`` and mean pressure ``P*``, their states
+  advanced once per time step with the converged flow, as in the Appendix / Fig. 8.6);
 * :class:`SolidSolver` (``D = S(tau)``): takes the pressure as the follower load of the lumen surface
   of a generalised-alpha wall (:class:`~venosus.threed.solid_dynamic.AlphaWall`: the elastic tube wall
   or the Eq. 8.12 wall) and gives its interface displacement.
@@ -35,6 +40,51 @@ _NS_STATE = ("_u_nm1", "_P_nm1", "_dt_old", "face_pressure", "t", "last_iteratio
 _MOTION_STATE = ("_d_prev", "_d_prev2", "_dt_prev", "steps")
 
 
+class PrescribedPressures:
+    """A face law of given pressures: ``pressures`` maps face name -> ``p(t)`` (Pa); no state."""
+
+    def __init__(self, pressures: dict[str, Callable[[float], float]]):
+        self.pressures = dict(pressures)
+
+    def coefficients(self, t: float, dt: float, fluid) -> Callable:
+        values = {k: (float(p(t)), 0.0) for k, p in self.pressures.items()}
+        return lambda Q, P3: values
+
+    def accept(self, t: float, dt: float, fluid) -> None:
+        """Nothing to advance."""
+
+    def checkpoint(self) -> None:
+        return None
+
+    def restore(self, state) -> None:
+        """Nothing to restore."""
+
+
+class LumpedFaces:
+    """A face law of lumped blocks: ``ends`` maps face name -> :class:`venosus.threed.coupling.LumpedEnd`.
+
+    ``coefficients`` gives ``P = a + b Q`` at the new level from the latest ``P*`` and the face's
+    current area ``A**`` (:meth:`NavierStokes.area`, re-assembled when the mesh moves); ``accept``
+    advances each block with the converged outward flow."""
+
+    def __init__(self, ends: dict):
+        self.ends = dict(ends)
+
+    def coefficients(self, t: float, dt: float, fluid) -> Callable:
+        return lambda Q, P3: {k: e.coefficients(t, dt, P3[k], fluid.area(k)) for k, e in self.ends.items()}
+
+    def accept(self, t: float, dt: float, fluid) -> None:
+        for k, e in self.ends.items():
+            e.accept(fluid.flow(k), t, dt, fluid.mean_pressure(k), fluid.area(k))
+
+    def checkpoint(self) -> dict:
+        return {k: e.state for k, e in self.ends.items()}  # the states are frozen dataclasses
+
+    def restore(self, state: dict) -> None:
+        for k, e in self.ends.items():
+            e.state = state[k]
+
+
 class FluidSolver:
     """The flow on a moving mesh as a coupling :class:`~venosus.coupling.solver.Solver`.
 
@@ -43,15 +93,13 @@ class FluidSolver:
         motion: its :class:`MeshMotion` (constructed with ``fluid=fluid``).
         nodes_u: the interface's displacement nodes on ``motion.V``.
         nodes_p: the interface's pressure nodes on ``fluid.Q``.
-        ends: ``ends(t) -> callable(Q, P3) -> {face: (a, b)}``, the face pressure law of the step
-            ending at ``t`` (:meth:`NavierStokes.step`).
+        law: the face law of the end faces (:class:`PrescribedPressures`, :class:`LumpedFaces`).
     """
 
-    def __init__(self, fluid, motion, nodes_u: InterfaceNodes, nodes_p: InterfaceNodes,
-                 ends: Callable[[float], Callable]):
+    def __init__(self, fluid, motion, nodes_u: InterfaceNodes, nodes_p: InterfaceNodes, law):
         from dolfinx import fem
 
-        self.fluid, self.motion, self.nodes_u, self.nodes_p, self.ends = fluid, motion, nodes_u, nodes_p, ends
+        self.fluid, self.motion, self.nodes_u, self.nodes_p, self.law = fluid, motion, nodes_u, nodes_p, law
         self._d = fem.Function(motion.V)
         self._start = None
         self._t = None
@@ -74,11 +122,12 @@ class FluidSolver:
         self._d.x.array[:] = 0.0
         self.nodes_u.scatter(x["displacement"], self._d.x.array)
         self.motion.move(self._d, dt)
-        self.flow_iterations.append(self.fluid.step(self.ends(self._t), dt))
+        self.flow_iterations.append(self.fluid.step(self.law.coefficients(self._t, dt, self.fluid), dt))
         return self.output()
 
     def finalise_step(self) -> None:
-        """The state of the last solve is the step's solution: nothing to do."""
+        """The last solve is the step's solution: advance the face law's states with its flows."""
+        self.law.accept(self._t, self._t - self._start["ns.t"], self.fluid)
 
     def save_checkpoint(self) -> dict:
         ns, mo = self.fluid, self.motion
@@ -96,6 +145,7 @@ class FluidSolver:
         state["ns.u_wall"] = ns.u_wall.x.array.copy()
         state["ns.lifting"] = ns.lifting
         state["ns.dt"] = float(ns.k_dt.value)
+        state["law"] = self.law.checkpoint()
         return state
 
     def restore_checkpoint(self, state: dict) -> None:
@@ -119,6 +169,7 @@ class FluidSolver:
         ns.u_wall.x.array[:] = state["ns.u_wall"]
         ns.lifting = state["ns.lifting"]
         ns.k_dt.value = state["ns.dt"]
+        self.law.restore(state["law"])
         if moved and reassemble:
             ns.mesh_moved()
 

@@ -61,6 +61,20 @@ class TubeBenchmark:
         """``sqrt(E H / (2 rho R))`` (m/s), the thin-wall wave speed (5.48 m/s for the benchmark)."""
         return math.sqrt(self.E * self.thickness / (2.0 * self.rho * self.radius))
 
+    def lame_displacement(self, p: float) -> float:
+        """Lame's thick cylinder in plane strain (the clamped tube far from its ends): the lumen's radial
+        displacement (m) under the pressure ``p`` (Pa), ``(1 + nu) p R^2 / (E (Ro^2 - R^2)) ((1 - 2 nu) R +
+        Ro^2 / R)`` with ``Ro = R + H`` (0.1208 mm at 1333.2 Pa)."""
+        R, Ro, nu = self.radius, self.radius + self.thickness, self.nu
+        return (1 + nu) * p * R ** 2 / (self.E * (Ro ** 2 - R ** 2)) * ((1 - 2 * nu) * R + Ro ** 2 / R)
+
+    @property
+    def lame_wave_speed(self) -> float:
+        """``1 / sqrt(rho D)`` (m/s) with the distensibility ``D = (dA/dp) / A = 2 u_r / (R p)`` of
+        :meth:`lame_displacement`: the long-wave speed of the thick, axially clamped wall (5.25 m/s)."""
+        D = 2.0 * self.lame_displacement(1.0) / self.radius
+        return 1.0 / math.sqrt(self.rho * D)
+
     def inlet_pressure(self, t: float) -> float:
         """The inlet pressure at time ``t`` (Pa): ``pressure`` while ``t <= pulse`` (to round-off), else 0."""
         return self.pressure if t <= self.pulse * (1.0 + 1e-9) else 0.0

@@ -149,3 +149,30 @@ def test_zero_motion_is_bit_identical_to_the_rigid_solver():
         for a, b in ((rigid.u_n, moving.u_n), (rigid.p_k, moving.p_k)):
             assert np.allclose(a.x.array, b.x.array, rtol=0, atol=1e-13 * np.abs(a.x.array).max())
         assert rigid.face_pressure == pytest.approx(moving.face_pressure, rel=1e-13)
+
+
+def test_sliding_end_faces_follow_a_radial_expansion_exactly():
+    """A uniform radial wall expansion d = eps (y, z components about the axis) with sliding end faces:
+    the faces take eps * r e_r in their plane, so the whole motion is the linear map diag(1, 1+eps,
+    1+eps) about the axis, which the harmonic extension reproduces to round-off (closed form)."""
+    data = _mesh()
+    mesh = data.mesh
+    mm = mesh_motion.MeshMotion(mesh, data.facet_tags, wall=[pipe.TAG_WALL], sliding=[pipe.TAG_IN, pipe.TAG_OUT])
+    eps = 0.03
+    x0 = mesh.geometry.x.copy()
+    mm.move(lambda x: np.vstack([0.0 * x[0], eps * x[1], eps * x[2]]), dt=1e-3)
+    expected = x0 * np.array([1.0, 1.0 + eps, 1.0 + eps])
+    assert np.abs(mesh.geometry.x - expected).max() < 1e-12 * CASE.R
+    # the end faces stayed in their planes x = 0 and x = L
+    X = mm._X_ref
+    for face in mm._sliding:
+        d = mm.d.x.array.reshape(-1, 3)[face.dofs]
+        assert np.abs(d[:, 0]).max() < 1e-15
+        assert np.abs(face.normal[0]) == pytest.approx(1.0, abs=1e-12)
+    mm.destroy()
+
+
+def test_a_sliding_face_that_is_not_plane_is_refused():
+    data = _mesh()
+    with pytest.raises(Exception, match="not planar"):
+        mesh_motion.MeshMotion(data.mesh, data.facet_tags, wall=[pipe.TAG_IN], sliding=[pipe.TAG_WALL])

@@ -16,6 +16,15 @@ is built cell by cell from the two dofmaps (same basix element, same local numbe
 construction against the dof coordinates, so ``mesh.geometry.x = x_ref + d`` at the nodes is the
 exact P2 (curved) displaced mesh.
 
+Sliding end faces (``sliding=``, for a wall that is free radially at its ends, as the thesis' end
+constraints of Sec. 8.2.2): a planar end face moves in its own plane, its nodes taking the in-plane
+part of the displacement of its rim (the wall nodes on the face) scaled by their distance from the
+face centre, ``d(x) = (rho(x) / rho_rim(theta)) P d_rim(theta)`` with ``theta, rho`` the polar
+coordinates in the face plane, ``P`` the projection onto the plane and ``d_rim, rho_rim`` linearly
+interpolated (periodically) between the rim nodes. A uniform radial expansion of a circular rim gives
+the exact linear field on the face. The rim nodes of every rank are gathered for this (a ring of a
+few hundred nodes); on the rim the face's value replaces the wall's (its normal part is dropped).
+
 Grid velocity: first order ``u_g = (x^{n+1} - x^n)/dt`` for backward Euler; with ``scheme="bdf2"``
 ``u_g = (3 x^{n+1} - 4 x^n + x^{n-1}) / (2 dt)`` from the second move of a constant ``dt`` on (the same
 time levels as the flow's BDF2). Quality: per cell the minimum over 11 points (vertices, edge
@@ -54,7 +63,7 @@ class MeshMotion:
     sets, and whose mesh-dependent matrices it re-assembles (``fluid.mesh_moved``)."""
 
     def __init__(self, mesh, facet_tags, wall, fixed=(), *, stiffening: str = "none", min_quality: float = 0.1,
-                 fluid=None, wall_velocity: bool = True, scheme: str | None = None):
+                 fluid=None, wall_velocity: bool = True, scheme: str | None = None, sliding=()):
         if stiffening not in STIFFENING:
             raise InputError(f"mesh stiffening {stiffening!r}: expected one of {STIFFENING}")
         self.mesh, self.fluid, self.min_quality = mesh, fluid, float(min_quality)
@@ -83,7 +92,9 @@ class MeshMotion:
         self._fixed_dofs = fem.locate_dofs_topological(V, fdim, tags(fixed)) if len(fixed) else \
             np.zeros(0, np.int32)
         self._g = fem.Function(V)  # the boundary values of the current move
-        bc_dofs = np.unique(np.concatenate([self._wall_dofs, self._fixed_dofs])).astype(np.int32)
+        self._sliding = [_SlidingFace(V, X, tags(t), self._wall_dofs, f"sliding face {t}") for t in sliding]
+        slide_dofs = [f.dofs for f in self._sliding]
+        bc_dofs = np.unique(np.concatenate([self._wall_dofs, self._fixed_dofs, *slide_dofs])).astype(np.int32)
         self._bcs = [fem.dirichletbc(self._g, bc_dofs)]
         # det J at the sample points, reference
         self._detJ = fem.Expression(ufl.JacobianDeterminant(mesh), _REF_POINTS)
@@ -143,6 +154,8 @@ class MeshMotion:
         bs = self.mesh.geometry.dim
         g[:] = 0.0
         g.reshape(-1, bs)[self._wall_dofs] = values[self._wall_dofs]
+        for face in self._sliding:
+            g.reshape(-1, bs)[face.dofs] = face.values(values)
         g.reshape(-1, bs)[self._fixed_dofs] = 0.0
 
     def displacement(self, d_wall: fem.Function | Callable) -> fem.Function:
@@ -200,3 +213,61 @@ class MeshMotion:
     def destroy(self) -> None:
         for obj in (self._ksp, self._A, self._A0, self._b):
             obj.destroy()
+
+
+class _SlidingFace:
+    """A planar end face whose nodes follow its rim in the face plane (see the module docstring)."""
+
+    def __init__(self, V, X, facets, wall_dofs, name):
+        comm = V.mesh.comm
+        fdim = V.mesh.topology.dim - 1
+        self.dofs = fem.locate_dofs_topological(V, fdim, facets)
+        n_owned = V.dofmap.index_map.size_local
+        rim = np.intersect1d(self.dofs, wall_dofs)
+        self._rim_owned = rim[rim < n_owned]
+        pts = np.concatenate(comm.allgather(X[self.dofs[self.dofs < n_owned]]))
+        if len(pts) < 4:
+            raise InputError(f"mesh motion: {name} has {len(pts)} nodes (expected a face)")
+        mean = pts.mean(axis=0)
+        _, sv, vt = np.linalg.svd(pts - mean)
+        if sv[2] > 1e-6 * sv[0]:
+            raise InputError(f"mesh motion: {name} is not planar (its nodes lie {sv[2] / sv[0]:.2g} of its "
+                             f"size off a plane); a sliding face must be plane")
+        self.e1, self.e2, self.normal = vt[0], vt[1], vt[2]
+        self.comm = comm
+        self._rim_X = np.concatenate(comm.allgather(X[self._rim_owned]))
+        if len(self._rim_X) < 3:
+            raise InputError(f"mesh motion: {name} shares {len(self._rim_X)} nodes with the wall (expected its rim)")
+        # the centre: the least-squares circle through the rim (exact for a circular rim)
+        a, b = (self._rim_X - mean) @ self.e1, (self._rim_X - mean) @ self.e2
+        (x0, y0, _), *_ = np.linalg.lstsq(np.stack([2 * a, 2 * b, np.ones_like(a)], axis=1), a ** 2 + b ** 2,
+                                          rcond=None)
+        self.centre = mean + x0 * self.e1 + y0 * self.e2
+        self._theta_rim, self._rho_rim = self._polar(self._rim_X)
+        self._order = np.argsort(self._theta_rim)
+        self._theta, self._rho = self._polar(X[self.dofs])
+
+    def _polar(self, x):
+        d = x - self.centre
+        a, b = d @ self.e1, d @ self.e2
+        return np.arctan2(b, a), np.hypot(a, b)
+
+    def _frame(self, theta):
+        """The in-plane radial and angular unit vectors at the angles ``theta``, each (n, 3)."""
+        c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+        return c * self.e1 + s * self.e2, -s * self.e1 + c * self.e2
+
+    def values(self, wall_values: np.ndarray) -> np.ndarray:
+        """The face nodes' displacements from the rim's (``wall_values``: the local wall field, (-1, 3)):
+        the rim's radial and angular components interpolated in theta, scaled by rho / rho_rim."""
+        d_rim = np.concatenate(self.comm.allgather(wall_values[self._rim_owned]))
+        o = self._order
+        th, rho, d = self._theta_rim[o], self._rho_rim[o], d_rim[o]
+        er, et = self._frame(th)
+        radial, angular = np.einsum("ij,ij->i", d, er), np.einsum("ij,ij->i", d, et)
+        ext = lambda v, shift=0.0: np.concatenate([v[-1:] - shift, v, v[:1] + shift])
+        th_ext = ext(th, 2 * np.pi)
+        at = lambda v: np.interp(self._theta, th_ext, ext(v))
+        scale = (self._rho / at(rho))[:, None]
+        er_f, et_f = self._frame(self._theta)
+        return scale * (at(radial)[:, None] * er_f + at(angular)[:, None] * et_f)

@@ -123,10 +123,10 @@ def test_linear_wall_quasi_static_against_lame(long_wall_mesh):
         rep = wall.step(10.0, b.pressure)
         out[material] = (mid_radial(wall, b.length, 2e-3), rep.iterations)
     assert out["linear"][1] == 1  # linear: one Newton iteration
-    assert out["linear"][0] == pytest.approx(expected, rel=0.02)
-    # Saint Venant-Kirchhoff at 2.4 % strain: nonlinear (more iterations), within a few % of Hooke
+    assert out["linear"][0] == pytest.approx(expected, rel=0.01)  # measured +0.53 %
+    # Saint Venant-Kirchhoff at 2.4 % strain: nonlinear (modified Newton: more iterations), close to Hooke
     assert out["svk"][1] >= 2
-    assert out["svk"][0] == pytest.approx(out["linear"][0], rel=0.05)
+    assert out["svk"][0] == pytest.approx(out["linear"][0], rel=0.02)  # measured -0.46 %
 
 
 def short_run(algorithm, tolerance=1e-6, solver="lagged", outlet=None):

@@ -172,6 +172,19 @@ def test_sliding_end_faces_follow_a_radial_expansion_exactly():
     mm.destroy()
 
 
+def test_sliding_end_faces_follow_an_axial_stretch():
+    """A wall stretched uniformly along the axis, d = (eps x, 0, 0): the end faces translate with their
+    rims (x = 0 stays, x = L moves by eps L), the whole motion is x -> (1 + eps) x."""
+    data = _mesh()
+    mesh = data.mesh
+    mm = mesh_motion.MeshMotion(mesh, data.facet_tags, wall=[pipe.TAG_WALL], sliding=[pipe.TAG_IN, pipe.TAG_OUT])
+    eps = 0.05
+    x0 = mesh.geometry.x.copy()
+    mm.move(lambda x: np.vstack([eps * x[0], 0.0 * x[1], 0.0 * x[2]]), dt=1e-3)
+    assert np.abs(mesh.geometry.x - x0 * np.array([1.0 + eps, 1.0, 1.0])).max() < 1e-12 * CASE.L
+    mm.destroy()
+
+
 def test_a_sliding_face_that_is_not_plane_is_refused():
     data = _mesh()
     with pytest.raises(Exception, match="not planar"):

@@ -33,8 +33,8 @@ ABSOLUTE_FLOOR_M = 1e-12           # ||r|| below this (m) is converged whatever 
 MAX_ITERATIONS_DEFAULT = 100
 FILES = ("summary.json", "history.csv", "fsi_tube.png", "wall.xdmf")
 WAVE_SPEED_METHOD = ("front passage: (z_three_quarters - z_quarter) / (t_three_quarters - t_quarter), each t "
-                     "the first time the probe's wall pressure reaches half of its own maximum (linear "
-                     "interpolation between steps)")
+                     "the first time the probe's wall pressure reaches half of its own maximum over the run (linear "
+                     "interpolation between steps); see peak_passed_last_probe")
 
 
 #: the grids of venosus.threed.fsi_tube.GRIDS (named here so that the CLI starts without the 3D stack)
@@ -223,6 +223,9 @@ def cmd_tube(args) -> int:
         "lame_dr_mm_at_inlet_pressure": bench.lame_displacement(bench.pressure) * 1e3,
         "wave_speed_relative_to_moens_korteweg": None if speed["c"] is None else speed["c"] / bench.moens_korteweg - 1,
         "t_front_quarter_s": speed["t1"], "t_front_three_quarters_s": speed["t2"],
+        # False: the last probe's pressure is still rising at the last step, so its "half maximum" is
+        # half of a value below the pulse's peak there (the front time is early, the speed high)
+        "peak_passed_last_probe": bool(n_done and np.argmax(hist[:, col["p_three_quarters_mmHg"]]) < n_done - 1),
         "max_dr_mid_mm": float(np.max(hist[:, col["dr_mid_mm"]])) if n_done else None,
         "max_p_mid_mmHg": float(np.max(hist[:, col["p_mid_mmHg"]])) if n_done else None,
         "steps": n_done, "steps_requested": bench.steps, "dt_s": bench.dt, "grid": s["grid"],

@@ -14,8 +14,14 @@ only inside the functions that need them.
 - :mod:`venosus.threed.solid`, :mod:`venosus.threed.solid_tube`: the static hyperelastic wall solid
   (Eq. 8.12, Table 8.2) and its straight-tube check; :mod:`venosus.threed.solid_dynamic`: the same wall
   with inertia (generalised-alpha), for FSI
-- :mod:`venosus.threed.mesh_motion`: ALE mesh motion by harmonic extension, with the grid velocity and
-  a cell-quality check
+- :mod:`venosus.threed.mesh_motion`: ALE mesh motion by harmonic extension, with the grid velocity,
+  sliding end faces and a cell-quality check
+- partitioned FSI (with :mod:`venosus.coupling`): :mod:`venosus.threed.fsi_tube` (the 3D flexible-tube
+  benchmark and its conforming meshes), :mod:`venosus.threed.fsi_mesh` (the fluid and solid parts of
+  one conforming mesh), :mod:`venosus.threed.fsi_interface` (the interface nodes in one global order),
+  :mod:`venosus.threed.fsi_solvers` (the fluid on its moving mesh and the wall as coupling solvers; the
+  face laws of the fluid's ends), :mod:`venosus.threed.solid_elastic` (the clamped linear / Saint
+  Venant-Kirchhoff wall with inertia), :mod:`venosus.threed.fsi_run` (the coupled tube and its probes)
 - :mod:`venosus.threed.wall_static`: the static analysis of the bifurcation's wall, Zc(P) per interface (Fig. 8.5)
 - :mod:`venosus.threed.calibration`: the reference-case calibration of the lumped ends (Sec. 8.2.2)
 """

@@ -17,13 +17,15 @@ construction against the dof coordinates, so ``mesh.geometry.x = x_ref + d`` at 
 exact P2 (curved) displaced mesh.
 
 Sliding end faces (``sliding=``, for a wall that is free radially at its ends, as the thesis' end
-constraints of Sec. 8.2.2): a planar end face moves in its own plane, its nodes taking the in-plane
-part of the displacement of its rim (the wall nodes on the face) scaled by their distance from the
-face centre, ``d(x) = (rho(x) / rho_rim(theta)) P d_rim(theta)`` with ``theta, rho`` the polar
-coordinates in the face plane, ``P`` the projection onto the plane and ``d_rim, rho_rim`` linearly
-interpolated (periodically) between the rim nodes. A uniform radial expansion of a circular rim gives
-the exact linear field on the face. The rim nodes of every rank are gathered for this (a ring of a
-few hundred nodes); on the rim the face's value replaces the wall's (its normal part is dropped).
+constraints of Sec. 8.2.2): a planar end face stays planar and normal to itself. Its nodes take the
+in-plane displacement of its rim (the wall nodes on the face) scaled by their distance from the face
+centre, ``(rho(x) / rho_rim(theta)) [d_r(theta) e_r + d_theta(theta) e_theta]`` with ``theta, rho``
+the polar coordinates in the face plane and the rim's radial and angular components ``d_r, d_theta``
+and radius ``rho_rim`` linearly interpolated (periodically) between the rim nodes, plus the rim's mean
+displacement along the face normal (the end displacement ``Delta L`` of Sec. 8.2.2 moves the face as a
+whole). A uniform radial expansion of a circular rim gives the exact linear field on the face. The rim
+nodes of every rank are gathered for this (a ring of a few hundred nodes); on the rim the face's value
+replaces the wall's (the rim's deviation from its mean normal displacement is dropped).
 
 Grid velocity: first order ``u_g = (x^{n+1} - x^n)/dt`` for backward Euler; with ``scheme="bdf2"``
 ``u_g = (3 x^{n+1} - 4 x^n + x^{n-1}) / (2 dt)`` from the second move of a constant ``dt`` on (the same
@@ -270,4 +272,5 @@ class _SlidingFace:
         at = lambda v: np.interp(self._theta, th_ext, ext(v))
         scale = (self._rho / at(rho))[:, None]
         er_f, et_f = self._frame(self._theta)
-        return scale * (at(radial)[:, None] * er_f + at(angular)[:, None] * et_f)
+        shift = float(np.mean(d @ self.normal)) * self.normal
+        return scale * (at(radial)[:, None] * er_f + at(angular)[:, None] * et_f) + shift

@@ -86,8 +86,9 @@ def register(sub) -> None:
 
 
 # -- the command -------------------------------------------------------------------------------------
-def check(args) -> dict:
-    """Every flag against its range (one-line InputError naming the flag); the run's settings."""
+def coupling_flags(args) -> dict:
+    """``--coupling``, ``--reuse`` and ``--omega`` checked (one-line InputError naming the flag):
+    ``{"coupling", "reuse", "omega"}`` (``reuse`` None unless IQN-ILS)."""
     from venosus.errors import InputError
 
     coupling = args.coupling
@@ -100,8 +101,13 @@ def check(args) -> dict:
     if args.omega is not None:
         omega = check_number(args.omega, f"--omega (--coupling {coupling})", lo=0.0, lo_open=True,
                              hi=OMEGA_MAX[coupling], hi_open=coupling == "gauss-seidel")
+    return {"coupling": coupling, "reuse": reuse, "omega": omega}
+
+
+def check(args) -> dict:
+    """Every flag against its range (one-line InputError naming the flag); the run's settings."""
     return {
-        "coupling": coupling, "reuse": reuse, "omega": omega,
+        **coupling_flags(args),
         "steps": int_in(args.steps, "--steps", 1, 100_000),
         "dt": check_number(args.dt, "--dt", lo=1e-6, hi=1e-3, unit="s"),
         "amplitude_mmHg": check_number(args.amplitude_mmhg, "--amplitude-mmhg", lo=0.0, lo_open=True, hi=100.0,

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from venosus.cli.dv_common import int_in
-from venosus.cli.fsi import COUPLINGS, OMEGA_DEFAULT, OMEGA_MAX, REUSE_DEFAULT, algorithm
+from venosus.cli.fsi import COUPLINGS, REUSE_DEFAULT, algorithm, coupling_flags
 from venosus.io.schema import check_number
 
 TOLERANCE_DEFAULT = 1e-3           # the benchmark's relative coupling tolerance
@@ -71,18 +71,7 @@ def register(fsi) -> None:
 
 def check(args) -> dict:
     """Every flag against its range (one-line InputError naming the flag); the run's settings."""
-    from venosus.errors import InputError
-
-    coupling = args.coupling
-    if args.reuse is not None and coupling != "iqn-ils":
-        raise InputError(f"--reuse {args.reuse}: applies to --coupling iqn-ils only (got --coupling {coupling})")
-    reuse = (REUSE_DEFAULT if args.reuse is None else int_in(args.reuse, "--reuse", 0, 100)) \
-        if coupling == "iqn-ils" else None
-    omega = OMEGA_DEFAULT[coupling]
-    if args.omega is not None:
-        omega = check_number(args.omega, f"--omega (--coupling {coupling})", lo=0.0, lo_open=True,
-                             hi=OMEGA_MAX[coupling], hi_open=coupling == "gauss-seidel")
-    return {"coupling": coupling, "reuse": reuse, "omega": omega, "grid": args.grid,
+    return {**coupling_flags(args), "grid": args.grid,
             "steps": int_in(args.steps, "--steps", 1, 10_000),
             "tolerance": check_number(args.tolerance, "--tolerance", lo=0.0, lo_open=True, hi=1.0, hi_open=True),
             "max_iterations": int_in(args.max_iterations, "--max-iterations", 1, 10_000),

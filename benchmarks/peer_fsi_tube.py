@@ -152,36 +152,18 @@ def summarise(t, p_mmHg: dict, dr_mm: dict, length: float) -> dict:
 
 # -- meshes ----------------------------------------------------------------------------------------
 def write_tube_msh(bench, h: float, h_wall: float, path: pathlib.Path) -> dict:
-    """The gmsh model of ``tube_meshes`` (same calls, size field and options, so the same mesh) as
+    """The gmsh model of ``tube_meshes`` (:func:`venosus.threed.fsi_tube.mesh_model`, so the same mesh) as
     one mesh of both volumes, with physical volumes (wall ``SOLID_ID``, lumen ``FLUID_ID``) and
     physical surfaces (``SURF``), written to ``path`` (.msh); returns the tetrahedra per volume."""
     import gmsh
 
-    R, H, L = bench.radius, bench.thickness, bench.length
+    from venosus.threed.fsi_tube import mesh_model
+
+    R, H = bench.radius, bench.thickness
     gmsh.initialize(interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("fsi_tube")
-        occ = gmsh.model.occ
-        lumen = occ.addCylinder(0, 0, 0, 0, 0, L, R)
-        outer = occ.addCylinder(0, 0, 0, 0, 0, L, R + H)
-        wall, _ = occ.cut([(3, outer)], [(3, lumen)], removeTool=False)
-        occ.fragment([(3, lumen)], wall)
-        occ.synchronize()
-        vols = sorted(gmsh.model.getEntities(3), key=lambda e: -occ.getMass(*e))
-        gmsh.model.addPhysicalGroup(3, [vols[0][1]], FLUID_ID, name="fluid")
-        gmsh.model.addPhysicalGroup(3, [vols[1][1]], SOLID_ID, name="wall")
-        field = gmsh.model.mesh.field
-        field.add("Cylinder", 1)
-        for key, value in dict(Radius=R - 0.5 * h, VIn=h, VOut=h_wall, XCenter=0.0,
-                               YCenter=0.0, ZCenter=0.5 * L, XAxis=0.0, YAxis=0.0, ZAxis=2.0 * L).items():
-            field.setNumber(1, key, value)
-        gmsh.model.mesh.field.setAsBackgroundMesh(1)
-        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.model.mesh.generate(3)
-        gmsh.model.mesh.setOrder(2)
+        mesh_model(bench, h, h_wall, fluid_tag=FLUID_ID, wall_tag=SOLID_ID)
         # the surfaces by their bounding boxes (planes z = 0, L: disc r <= R or annulus; cylinders r = R, R + H)
         surfaces = {k: [] for k in SURF}
         tol = 0.1 * H
@@ -200,8 +182,9 @@ def write_tube_msh(bench, h: float, h_wall: float, path: pathlib.Path) -> dict:
                 raise RuntimeError(f"flexible tube mesh: {len(tags)} surfaces classified as {name}")
             gmsh.model.addPhysicalGroup(2, tags, SURF[name], name=name)
         cells = {}
-        for name, (dim, tag) in (("fluid", vols[0]), ("solid", vols[1])):
-            types, elems, _ = gmsh.model.mesh.getElements(dim, tag)
+        for name, group in (("fluid", FLUID_ID), ("solid", SOLID_ID)):
+            (tag,) = gmsh.model.getEntitiesForPhysicalGroup(3, group)
+            types, elems, _ = gmsh.model.mesh.getElements(3, tag)
             cells[name] = int(sum(len(e) for e in elems))
         gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
         gmsh.write(str(path))

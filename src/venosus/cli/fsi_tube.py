@@ -52,7 +52,10 @@ def register(fsi) -> None:
                         "step, 0 < W <= 1 (default 0.01); IQN-ILS' while its model is empty (default 0.01)")
     t.add_argument("--grid", choices=GRIDS, default="coarse",
                    help="coarse: 2 mm cells; fine: 1.25 mm in the core, 1 mm at and in the wall (default: coarse)")
-    t.add_argument("--steps", type=int, default=100, metavar="N", help="time steps of 0.1 ms, 1-10000 (default: 100)")
+    t.add_argument("--steps", type=int, default=100, metavar="N", help="time steps, 1-10000 (default: 100)")
+    t.add_argument("--dt", type=float, default=1e-4, metavar="S", help="time step (s), 1e-6 ... 1e-3 (default: 1e-4)")
+    t.add_argument("--scheme", choices=("be", "bdf2"), default="be",
+                   help="the fluid's time levels and mesh velocity: be (backward Euler) or bdf2 (default: be)")
     t.add_argument("--tolerance", type=float, default=TOLERANCE_DEFAULT, metavar="R",
                    help=f"relative coupling tolerance ||r|| <= R ||r0||, 0 < R < 1 (default: {TOLERANCE_DEFAULT:g})")
     t.add_argument("--max-iterations", type=int, default=MAX_ITERATIONS_DEFAULT, metavar="N",
@@ -73,6 +76,7 @@ def check(args) -> dict:
     """Every flag against its range (one-line InputError naming the flag); the run's settings."""
     return {**coupling_flags(args), "grid": args.grid,
             "steps": int_in(args.steps, "--steps", 1, 10_000),
+            "dt": check_number(args.dt, "--dt", lo=1e-6, hi=1e-3, unit="s"), "scheme": args.scheme,
             "tolerance": check_number(args.tolerance, "--tolerance", lo=0.0, lo_open=True, hi=1.0, hi_open=True),
             "max_iterations": int_in(args.max_iterations, "--max-iterations", 1, 10_000),
             "solver": args.solver, "wall": args.wall,
@@ -109,8 +113,8 @@ def cmd_tube(args) -> int:
     if s["resume"] and not ckfile.is_file():
         raise InputError(f"--resume: {ckfile} does not exist (expected the checkpoint of a run with --out {args.out} "
                          f"on {comm.size} rank(s))")
-    bench = TubeBenchmark(steps=s["steps"])
-    numerics = TubeNumerics(grid=s["grid"], solver=s["solver"], material=s["wall"])
+    bench = TubeBenchmark(steps=s["steps"], dt=s["dt"])
+    numerics = TubeNumerics(grid=s["grid"], solver=s["solver"], material=s["wall"], scheme=s["scheme"])
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)
     model = TubeFSI(comm, bench, numerics, algorithm(s), Linear(),
                     Convergence(criterion, max_iterations=s["max_iterations"]))

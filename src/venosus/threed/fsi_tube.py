@@ -80,6 +80,42 @@ class TubeBenchmark:
         return self.pressure if t <= self.pulse * (1.0 + 1e-9) else 0.0
 
 
+#: the cell tags of the lumen and the wall in :func:`mesh_model`
+FLUID_CELLS, WALL_CELLS = 1, 2
+
+
+def mesh_model(bench: TubeBenchmark, h: float, h_wall: float, fluid_tag: int = FLUID_CELLS,
+               wall_tag: int = WALL_CELLS) -> None:
+    """Build and mesh the lumen and the wall in the current gmsh session (a model "fsi_tube"): the two
+    volumes fragmented, physical volumes ``fluid_tag`` and ``wall_tag``, size ``h`` in the lumen's core
+    and ``h_wall`` from half a cell inside the lumen outwards, P2."""
+    import gmsh
+
+    R, H, L = bench.radius, bench.thickness, bench.length
+    gmsh.model.add("fsi_tube")
+    occ = gmsh.model.occ
+    lumen = occ.addCylinder(0, 0, 0, 0, 0, L, R)
+    outer = occ.addCylinder(0, 0, 0, 0, 0, L, R + H)
+    wall, _ = occ.cut([(3, outer)], [(3, lumen)], removeTool=False)
+    occ.fragment([(3, lumen)], wall)
+    occ.synchronize()
+    vols = sorted(gmsh.model.getEntities(3), key=lambda e: -occ.getMass(*e))
+    # the lumen is the larger volume (pi R^2 L against pi (2 R H + H^2) L)
+    gmsh.model.addPhysicalGroup(3, [vols[0][1]], fluid_tag, name="fluid")
+    gmsh.model.addPhysicalGroup(3, [vols[1][1]], wall_tag, name="wall")
+    field = gmsh.model.mesh.field
+    field.add("Cylinder", 1)
+    for key, value in dict(Radius=R - 0.5 * h, VIn=h, VOut=h_wall, XCenter=0.0, YCenter=0.0, ZCenter=0.5 * L,
+                           XAxis=0.0, YAxis=0.0, ZAxis=2.0 * L).items():
+        field.setNumber(1, key, value)
+    field.setAsBackgroundMesh(1)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.model.mesh.generate(3)
+    gmsh.model.mesh.setOrder(2)
+
+
 def tube_meshes(comm, bench: TubeBenchmark, h: float, h_wall: float | None = None):
     """``(fluid, fluid_facets, solid, solid_facets)``: the conforming P2 meshes of the lumen and the
     wall: element size ``h`` (m) in the lumen's core and ``h_wall`` (default ``h``) from half a cell
@@ -97,29 +133,7 @@ def tube_meshes(comm, bench: TubeBenchmark, h: float, h_wall: float | None = Non
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         if comm.rank == 0:
-            gmsh.model.add("fsi_tube")
-            occ = gmsh.model.occ
-            lumen = occ.addCylinder(0, 0, 0, 0, 0, L, R)
-            outer = occ.addCylinder(0, 0, 0, 0, 0, L, R + H)
-            wall, _ = occ.cut([(3, outer)], [(3, lumen)], removeTool=False)
-            occ.fragment([(3, lumen)], wall)
-            occ.synchronize()
-            vols = sorted(gmsh.model.getEntities(3), key=lambda e: -occ.getMass(*e))
-            # the lumen is the larger volume (pi R^2 L against pi (2 R H + H^2) L)
-            gmsh.model.addPhysicalGroup(3, [vols[0][1]], 1, name="fluid")
-            gmsh.model.addPhysicalGroup(3, [vols[1][1]], 2, name="wall")
-            # size h in the lumen's core, the wall's size from half a cell inside the lumen outwards
-            field = gmsh.model.mesh.field
-            field.add("Cylinder", 1)
-            for key, value in dict(Radius=R - 0.5 * h, VIn=h, VOut=h_wall, XCenter=0.0,
-                                   YCenter=0.0, ZCenter=0.5 * L, XAxis=0.0, YAxis=0.0, ZAxis=2.0 * L).items():
-                field.setNumber(1, key, value)
-            gmsh.model.mesh.field.setAsBackgroundMesh(1)
-            gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-            gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-            gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-            gmsh.model.mesh.generate(3)
-            gmsh.model.mesh.setOrder(2)
+            mesh_model(bench, h, h_wall)
         data = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=3)
     finally:
         gmsh.finalize()
@@ -147,9 +161,9 @@ def tube_meshes(comm, bench: TubeBenchmark, h: float, h_wall: float | None = Non
     r = lambda x: np.hypot(x[0], x[1])
     start, end = (lambda x: np.abs(x[2]) < tol), (lambda x: np.abs(x[2] - L) < tol)
     on_lumen = lambda x: np.abs(r(x) - R) < 1e-3 * R
-    fluid, ffacets = sub(1, [(FLUID_TAGS["inlet"], start), (FLUID_TAGS["outlet"], end)],
+    fluid, ffacets = sub(FLUID_CELLS, [(FLUID_TAGS["inlet"], start), (FLUID_TAGS["outlet"], end)],
                          [(FLUID_TAGS["wall"], on_lumen)])
-    solid, sfacets = sub(2, [(SOLID_TAGS["start"], start), (SOLID_TAGS["end"], end)],
+    solid, sfacets = sub(WALL_CELLS, [(SOLID_TAGS["start"], start), (SOLID_TAGS["end"], end)],
                          [(SOLID_TAGS["inner"], on_lumen),
                           (SOLID_TAGS["outer"], lambda x: np.abs(r(x) - R - H) < 1e-3 * R)])
     return fluid, ffacets, solid, sfacets

@@ -7,7 +7,8 @@ repeated, so the script can be stopped and restarted. Tables go to stdout and ``
 
     .venv/bin/python examples/threed/cfd_tables.py --out cfd_runs --only cases notch grids
 
-Sets (``--only``): ``cases`` (1, 6, 9 on ``--grid``), ``notch`` (case 2, notch radius 0.15 / 0.3 /
+Sets (``--only``): ``cases`` (``--cases``, default 1, 6, 9, on ``--grid``; each next to Table 8.4's
+CFD row of the case, or its FSI row where the thesis has no CFD row), ``notch`` (case 2, notch radius 0.15 / 0.3 /
 0.6 / 1.0 / 1.5 / 2.0 mm on ``--grid``), ``grids`` (case 2 on grids ``--grids``; grids above 2 run
 ``--fine-cycles`` cycles to save time).
 """
@@ -21,6 +22,7 @@ import subprocess
 import sys
 import time
 
+from venosus.thesis.chapter8 import table_8_4_row
 from venosus.threed.report import thesis_cfd
 
 BIN = pathlib.Path(sys.executable).parent
@@ -51,17 +53,28 @@ def _f(x, fmt="{:.3f}"):
     return "—" if x is None else fmt.format(x)
 
 
+def thesis_reference(case: int) -> tuple[str, dict]:
+    """``("CFD" or "FSI", values)``: Table 8.4's rigid-CFD row of ``case`` where it has one (cases 1, 6,
+    9), its FSI row otherwise."""
+    ref = thesis_cfd(case)
+    if ref is not None:
+        return "CFD", ref
+    return "FSI", {k: v for k, v in table_8_4_row(case, "FSI").outputs.items() if v is not None}
+
+
 def cases_table(rows: dict[int, dict]) -> list[str]:
-    """Each quantity as ``this run (thesis CFD)``, the thesis' values from Table 8.4's CFD rows."""
+    """Each quantity as ``this run (thesis)``, the thesis' values from Table 8.4's CFD row of the case,
+    or its FSI row where the thesis ran no rigid CFD (the ``ref.`` column says which)."""
     keys = [("h_DVin", "{:.3f}"), ("Qsplit_DV_IUV", "{:.3f}"), ("PIV_DVin", "{:.2f}"), ("PIV_DVout", "{:.2f}"),
             ("h_DVout", "{:.3f}"), ("h_LPV", "{:.3f}"), ("h_IUV", "{:.3f}")]
-    lines = ["| case | grid | " + " | ".join(k for k, _ in keys) + " | Vmax_DVin (cm/s) | D_isthmus (mm) | s/cycle |",
-             "|" + "---|" * (len(keys) + 5)]
+    lines = ["| case | grid | ref. | " + " | ".join(k for k, _ in keys) +
+             " | skew DVin | Vmax_DVin (cm/s) | D_isthmus (mm) | s/cycle |", "|" + "---|" * (len(keys) + 7)]
     for case, s in rows.items():
-        ref = thesis_cfd(case)
-        cells = [f"{_f(s[k], fmt)} ({ref[k]:.2f})" for k, fmt in keys]
-        lines.append(f"| {case} | {s['grid']} | " + " | ".join(cells) +
-                     f" | {_f(s['Vmax_DVin_cm_s'], '{:.0f}')} | {_f(s['D_isthmus_mm'])} | "
+        model, ref = thesis_reference(case)
+        cells = [f"{_f(s[k], fmt)} ({_f(ref.get(k), '{:.2f}')})" for k, fmt in keys]
+        skew = (s.get("skew_toward_LPV") or {}).get("DVin")
+        lines.append(f"| {case} | {s['grid']} | {model} | " + " | ".join(cells) +
+                     f" | {_f(skew, '{:+.2f}')} | {_f(s['Vmax_DVin_cm_s'], '{:.0f}')} | {_f(s['D_isthmus_mm'])} | "
                      f"{s['timing']['seconds_per_cycle']:.0f} |")
     return lines
 
@@ -91,6 +104,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="cfd_runs")
     ap.add_argument("--only", nargs="+", choices=("cases", "notch", "grids"), default=["cases", "notch", "grids"])
     ap.add_argument("--grid", type=int, default=1, help="grid of the case and notch sets")
+    ap.add_argument("--cases", type=int, nargs="+", default=[1, 6, 9], help="cases of the cases set (1-9)")
     ap.add_argument("--grids", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--cycles", type=int, default=3)
     ap.add_argument("--fine-cycles", type=int, default=1, help="cycles on grids above 2")
@@ -100,9 +114,9 @@ def main(argv=None) -> int:
     text = []
     used = []
     if "cases" in args.only:
-        rows = {c: run(out, c, args.grid, 0.3, args.cycles, args.ranks) for c in (1, 6, 9)}
+        rows = {c: run(out, c, args.grid, 0.3, args.cycles, args.ranks) for c in args.cases}
         used += [s for s in rows.values() if s]
-        text += ["## Cases 1, 6, 9 (rigid CFD) against Table 8.4", ""]
+        text += [f"## Cases {', '.join(map(str, args.cases))} (rigid CFD) against Table 8.4", ""]
         text += cases_table({c: s for c, s in rows.items() if s}) + [""]
     if "notch" in args.only:
         rows = {r: run(out, 2, args.grid, r, args.cycles, args.ranks) for r in (0.15, 0.3, 0.6, 1.0, 1.5, 2.0)}

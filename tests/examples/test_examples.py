@@ -130,7 +130,7 @@ def test_cfd_tables_from_the_stored_runs(stored_runs, tmp_path):
     assert "running" not in proc.stdout  # nothing was run
     text = (stored_runs / "tables.md").read_text()
     assert text == (STORED_CFD / "tables.md").read_text()
-    # the cases table: "value (thesis)" per quantity, thesis from Table 8.4's CFD rows
+    # the cases table: "value (thesis)" per quantity, thesis from Table 8.4's CFD rows (the ref. column)
     cfd_rows = {int(r["case"]): r for r in read_table("table_8_4_parametric_study.csv") if r["model"] == "CFD"}
     keys = ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "PIV_DVout", "h_DVout", "h_LPV", "h_IUV")
     section = text.split("## Cases 1, 6, 9")[1].split("##")[0]
@@ -139,7 +139,8 @@ def test_cfd_tables_from_the_stored_runs(stored_runs, tmp_path):
     for line in lines:
         cells = [c.strip() for c in line.strip("|").split("|")]
         case = int(cells[0])
-        thesis = [float(re.search(r"\(([\d.]+)\)", c).group(1)) for c in cells[2:2 + len(keys)]]
+        assert cells[2] == "CFD", case
+        thesis = [float(re.search(r"\(([\d.]+)\)", c).group(1)) for c in cells[3:3 + len(keys)]]
         assert thesis == [float(cfd_rows[case][k]) for k in keys], case
     # the grids table's thesis column is Table 8.5 of the thesis text
     thesis_md = SHARED / "spec" / "thesis.md"
@@ -164,5 +165,18 @@ def test_cfd_tables_functions_mark_missing_values():
         if (STORED_CFD / "case1_grid1_notch0.3_cycles3.json").exists() else pytest.skip("no stored run")
     s = {**s, "h_DVin": None}
     line = mod.cases_table({1: s})[2]
-    assert line.startswith("| 1 | 1 | — (0.70) |")  # a missing value shows as a dash, the thesis value stays
+    assert line.startswith("| 1 | 1 | CFD | — (0.70) |")  # a missing value shows as a dash, the thesis value stays
+
     assert mod.notch_table({0.3: s})[2].startswith("| 0.3 | 1.449 | — |")
+
+
+def test_cfd_tables_set_a_case_without_cfd_row_beside_its_fsi_row():
+    """Case 2 has no CFD row in Table 8.4: its thesis column is the FSI row (read here from the csv)."""
+    fsi2 = next(r for r in read_table("table_8_4_parametric_study.csv") if r["model"] == "FSI" and int(r["case"]) == 2)
+    spec = importlib.util.spec_from_file_location("cfd_tables", EXAMPLES / "threed" / "cfd_tables.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    stored = STORED_CFD / "calibrated" / "case2_grid1_notch0.3_cycles3.json"
+    s = json.loads(stored.read_text())
+    line = mod.cases_table({2: s})[2]
+    assert line.startswith(f"| 2 | 1 | FSI | {s['h_DVin']:.3f} ({float(fsi2['h_DVin']):.2f}) |")

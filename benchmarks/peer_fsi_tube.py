@@ -81,10 +81,8 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import contextlib  # noqa: E402
 import csv  # noqa: E402
-import importlib.util  # noqa: E402
 import json  # noqa: E402
 import pathlib  # noqa: E402
-import platform  # noqa: E402
 import resource  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -92,6 +90,10 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from peers import appended, dist_version, have_ambit, machine, run_plan, venosus_tree  # noqa: E402
+from peers import run_row as _run_row  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 INSTALL_HINT = "pip install '.[peers]'  (ambit-fe==2026.1.0)"
@@ -109,32 +111,6 @@ SURF = {"interface": 1, "inlet": 2, "outlet": 3, "start": 4, "end": 5, "outer": 
 #: fluid continuity (m^3/s), FSI constraint (m^3), ALE (m)
 AMBIT_TOL_RES = [1e-7, 1e-7, 1e-10, 1e-12, 1e-10]
 PROBE_NAMES = ("quarter", "mid", "three_quarters")
-
-
-def have_ambit() -> bool:
-    return importlib.util.find_spec("ambit_fe") is not None
-
-
-def _dist_version(name: str) -> str | None:
-    from importlib import metadata
-
-    try:
-        return metadata.version(name)
-    except metadata.PackageNotFoundError:
-        return None
-
-
-def _venosus_tree() -> str | None:
-    """The commit of the venosus checkout, with the files of src/venosus edited but not committed."""
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                              text=True, timeout=30).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "src/venosus"], cwd=ROOT, capture_output=True,
-                               text=True, timeout=30).stdout
-    except (OSError, subprocess.SubprocessError):
-        return None
-    edited = sorted(line[3:] for line in dirty.splitlines())
-    return (head + (f" + uncommitted edits of {', '.join(edited)}" if edited else "")) or None
 
 
 def summarise(t, p_mmHg: dict, dr_mm: dict, length: float) -> dict:
@@ -527,7 +503,7 @@ def run_ambit(grid: str, steps: int) -> dict:
             "newton": newton_report,
             "newton_iterations": [len([r for r in st if r["inc"]]) for st in newton.steps],
             **summarise(t_, p_mmHg, dr_mm, L),
-            "ambit_version": getattr(ambit_fe, "__version__", None) or _dist_version("ambit-fe"),
+            "ambit_version": getattr(ambit_fe, "__version__", None) or dist_version("ambit-fe"),
             "ambit_settings": settings,
             "history": {"t_s": t_, **{f"p_{k}_Pa": list(map(float, P[k])) for k in PROBE_NAMES},
                         **{f"dr_{k}_m": list(map(float, D[k])) for k in PROBE_NAMES}}}
@@ -550,27 +526,9 @@ def _row(spec: dict) -> dict:
 
 
 def run_row(spec: dict, timeout: float) -> dict:
-    """One row in its own process (clean PETSc options, memory and timings)."""
-    cmd = [sys.executable, str(pathlib.Path(__file__).resolve()), "--row", json.dumps(spec)]
-    load = os.getloadavg()[0]
-    spec = {**spec, "venosus_tree": _venosus_tree()}
-    w0 = time.perf_counter()
-    # the row's stderr (ambit's progress, one line a step) goes to a file, to follow a long run
-    with tempfile.NamedTemporaryFile("w+", prefix=f"peer_fsi_{spec['code']}_", suffix=".log", delete=False) as err:
-        print(f"  ({_key(spec)}: progress in {err.name})", file=sys.stderr, flush=True)
-        try:
-            p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=err, text=True, timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return {**spec, "error": f"timed out after {timeout:.0f} s"}
-        err.seek(0)
-        stderr = err.read()
-    for line in p.stdout.splitlines():
-        if line.startswith("ROW "):
-            os.unlink(err.name)
-            return {**json.loads(line[4:]), "venosus_tree": spec["venosus_tree"],
-                    "row_wall_s": time.perf_counter() - w0, "load_average_1min": [load, os.getloadavg()[0]]}
-    msg = [m for m in (stderr or p.stdout).strip().splitlines() if not m.startswith("STEP ")]
-    return {**spec, "error": msg[-1] if msg else f"exit {p.returncode}, no output", "stderr_tail": msg[-25:]}
+    """One row in its own process (clean PETSc options, memory and timings); its stderr (ambit's
+    progress, one line a step) goes to a log file, to follow a long run."""
+    return _run_row(__file__, spec, timeout, progress=_key(spec), tail=25, skip=lambda m: m.startswith("STEP "))
 
 
 def differences(ven: dict, amb: dict) -> dict:
@@ -649,26 +607,19 @@ def main(argv=None) -> int:
             "| max p_mid (mmHg) | wave speed (m/s) |")
     print(head)
     print("|" + "---|" * head.count(" | ") + "---|", flush=True)
-    rows = []
-    for spec in plan:
-        row = run_row(spec, args.timeout)
-        rows.append(row)
-        print(_fmt(row), flush=True)
+    rows = run_plan(plan, args.timeout, run_row, _fmt)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     commands = []
     if args.append and out.exists():
-        old = json.loads(out.read_text())
-        if old["meta"].get("grid") == args.grid and old["meta"].get("steps") == args.steps:
-            done = {_key(r) for r in rows}
-            kept = [r for r in old["rows"] if _key(r) not in done]
-            rows = kept + rows
-            commands = old["meta"].get("commands", [])
+        rows, commands, kept = appended(out, rows, lambda m: m.get("grid") == args.grid and m.get("steps") == args.steps,
+                                        _key)
+        if kept is None:
+            print(f"{out} is of another case: not appended to, overwritten")
+        else:
             print(f"kept {len(kept)} row(s) of {out}: " + ", ".join(_key(r) for r in kept))
             for r in kept:
                 print(_fmt(r))
-        else:
-            print(f"{out} is of another case: not appended to, overwritten")
     by = {_key(r): r for r in rows if "error" not in r}
     diff = {}
     # (other, reference): ambit against each venosus row, and venosus' St. Venant-Kirchhoff wall against its linear one
@@ -694,10 +645,7 @@ def main(argv=None) -> int:
             "h_m": GRIDS[args.grid], "dt_s": bench.dt, "coupling_tolerance": RTOL,
             "benchmark": {k: getattr(bench, k) for k in ("length", "radius", "thickness", "E", "nu", "wall_density",
                                                          "rho", "mu", "pressure", "pulse")},
-            "venosus_commit": _venosus_tree(), "ambit_installed": ambit, "ambit_version": _dist_version("ambit-fe"),
-            "dolfinx": _dist_version("fenics-dolfinx") or _dist_version("dolfinx-solver-real"),
-            "machine": f"{platform.machine()}, {os.cpu_count()} cores", "ranks": 1,
-            "threads": os.environ.get("OMP_NUM_THREADS"),
+            "venosus_commit": venosus_tree(), **machine(ambit),
             "timed": "the time steps only (venosus: run.step(), all coupling iterations; ambit-fe: pre-solve, "
                      "Newton, post-solve and update); meshing, form compilation and probing excluded"}
     out.write_text(json.dumps({"meta": meta, "differences": diff or None, "rows": rows}, indent=1) + "\n")

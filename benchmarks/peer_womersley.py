@@ -64,18 +64,19 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import contextlib  # noqa: E402
-import importlib.util  # noqa: E402
 import inspect  # noqa: E402
 import json  # noqa: E402
 import pathlib  # noqa: E402
-import platform  # noqa: E402
 import re  # noqa: E402
-import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from peers import appended, dist_version, have_ambit, machine, run_plan  # noqa: E402
+from peers import run_row as _run_row  # noqa: E402
 
 #: the venosus solvers of the issue; those this venosus has (venosus.threed.choices.SOLVERS) are run
 VENOSUS_SOLVERS = ("lagged", "direct", "krylov", "projection")
@@ -83,10 +84,6 @@ SCHEMES = ("be", "bdf2")
 #: relative Newton tolerance of ambit's increments (venosus' FluidParams.rtol: relative velocity update)
 AMBIT_RTOL = 1e-5
 INSTALL_HINT = "pip install '.[peers]'  (ambit-fe==2026.1.0)"
-
-
-def have_ambit() -> bool:
-    return importlib.util.find_spec("ambit_fe") is not None
 
 
 def _case(h_mm: float):
@@ -376,7 +373,7 @@ def run_ambit(h_mm: float, spp: int, periods: float, scheme: str) -> dict:
             "steps": nsteps, "steps_per_period": spp, "periods": periods, "dt_s": dt, "mesh_size_m": case.h,
             "s_per_step": wall / nsteps, "cpu_s_per_step": cpu / nsteps, "iterations_per_step": its / nsteps,
             "setup_and_sampling_s": total - wall, "split_s_per_step": split, "err_profile": prof, **err,
-            "ambit_version": getattr(ambit_fe, "__version__", None) or _dist_version("ambit-fe"),
+            "ambit_version": getattr(ambit_fe, "__version__", None) or dist_version("ambit-fe"),
             "ambit_settings": settings}
 
 
@@ -396,15 +393,6 @@ def _ambit_split(log: str, nsteps: int) -> dict:
     return {"assembly": te / nsteps, "solve": ts / nsteps}
 
 
-def _dist_version(name: str) -> str | None:
-    from importlib import metadata
-
-    try:
-        return metadata.version(name)
-    except metadata.PackageNotFoundError:
-        return None
-
-
 # -- driver ----------------------------------------------------------------------------------------
 def _row(spec: dict) -> dict:
     if spec["code"] == "venosus":
@@ -412,36 +400,9 @@ def _row(spec: dict) -> dict:
     return run_ambit(spec["h"], spec["spp"], spec["periods"], spec["scheme"])
 
 
-def _venosus_tree() -> str | None:
-    """The commit of the venosus checkout, with the files of src/venosus edited but not committed."""
-    root = pathlib.Path(__file__).resolve().parents[1]
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
-                              text=True, timeout=30).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "src/venosus"], cwd=root, capture_output=True,
-                               text=True, timeout=30).stdout
-    except (OSError, subprocess.SubprocessError):
-        return None
-    edited = sorted(line[3:] for line in dirty.splitlines())
-    return (head + (f" + uncommitted edits of {', '.join(edited)}" if edited else "")) or None
-
-
 def run_row(spec: dict, timeout: float) -> dict:
     """One row in its own process (clean PETSc options, memory and timings)."""
-    cmd = [sys.executable, str(pathlib.Path(__file__).resolve()), "--row", json.dumps(spec)]
-    load = os.getloadavg()[0]
-    spec = {**spec, "venosus_tree": _venosus_tree()}
-    try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return {**spec, "error": f"timed out after {timeout:.0f} s"}
-    for line in p.stdout.splitlines():
-        if line.startswith("ROW "):
-            return {**json.loads(line[4:]), "venosus_tree": spec["venosus_tree"],
-                    "load_average_1min": [load, os.getloadavg()[0]]}
-    msg = (p.stderr or p.stdout).strip().splitlines()
-    return {**spec, "error": msg[-1] if msg else f"exit {p.returncode}, no output",
-            "stderr_tail": msg[-15:]}
+    return _run_row(__file__, spec, timeout)
 
 
 def _fmt(row: dict) -> str:
@@ -493,33 +454,22 @@ def main(argv=None) -> int:
     print()
     print("| code | solver | scheme | cells | dofs | s/step | err_Q | err_dp | err_h | CPU s/step | it./step |")
     print("|---|---|---|---|---|---|---|---|---|---|---|", flush=True)
-    rows = []
-    for spec in plan:
-        row = run_row(spec, args.timeout)
-        rows.append(row)
-        print(_fmt(row), flush=True)
+    rows = run_plan(plan, args.timeout, run_row, _fmt)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     commands = []
     if args.append and out.exists():
-        old = json.loads(out.read_text())
-        same = all(old["meta"].get(k) == v for k, v in
-                   (("h_mm", args.h), ("steps_per_period", args.steps_per_period), ("periods", args.periods)))
-        if same:
-            done = {(r["code"], r["solver"], r["scheme"]) for r in rows}
-            kept = [r for r in old["rows"] if (r["code"], r["solver"], r["scheme"]) not in done]
-            rows = kept + rows
-            commands = old["meta"].get("commands", [old["meta"].get("command")])
-            print(f"kept {len(kept)} rows of {out} (the other runs of this case)")
-        else:
+        keys = (("h_mm", args.h), ("steps_per_period", args.steps_per_period), ("periods", args.periods))
+        rows, commands, kept = appended(out, rows, lambda meta: all(meta.get(k) == v for k, v in keys),
+                                        lambda r: (r["code"], r["solver"], r["scheme"]))
+        if kept is None:
             print(f"{out} is of another case: not appended to, overwritten")
+        else:
+            print(f"kept {len(kept)} rows of {out} (the other runs of this case)")
     command = " ".join(["benchmarks/peer_womersley.py", *(sys.argv[1:] if argv is None else argv)])
     meta = {"command": command, "commands": commands + [command],
             "h_mm": args.h, "steps_per_period": args.steps_per_period, "periods": args.periods,
-            "ambit_installed": ambit, "ambit_version": _dist_version("ambit-fe"),
-            "dolfinx": _dist_version("dolfinx-solver-real") or _dist_version("fenics-dolfinx"),
-            "machine": f"{platform.machine()}, {os.cpu_count()} cores", "ranks": 1,
-            "threads": os.environ.get("OMP_NUM_THREADS"),
+            **machine(ambit),
             "timed": "the time steps only (venosus: the solver's step; ambit-fe: pre-solve, Newton, "
                      "post-solve and update); meshing, form compilation, initial state and sampling excluded"}
     out.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n")

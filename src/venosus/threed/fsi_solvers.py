@@ -28,11 +28,17 @@ and resumed.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from venosus.coupling.interface import Interface
 from venosus.threed.fsi_interface import InterfaceNodes
+
+if TYPE_CHECKING:  # the DOLFINx classes, for the annotations only (no import at run time)
+    from venosus.threed.fluid import NavierStokes
+    from venosus.threed.mesh_motion import MeshMotion
+    from venosus.threed.solid_dynamic import AlphaWall
 
 #: the NavierStokes attributes a fluid checkpoint copies (arrays and numbers)
 _NS_ARRAYS = ("u_n", "u_k", "p_k", "w_h")
@@ -96,7 +102,8 @@ class FluidSolver:
         law: the face law of the end faces (:class:`PrescribedPressures`, :class:`LumpedFaces`).
     """
 
-    def __init__(self, fluid, motion, nodes_u: InterfaceNodes, nodes_p: InterfaceNodes, law):
+    def __init__(self, fluid: NavierStokes, motion: MeshMotion, nodes_u: InterfaceNodes,
+                 nodes_p: InterfaceNodes, law: PrescribedPressures | LumpedFaces):
         from dolfinx import fem
 
         self.fluid, self.motion, self.nodes_u, self.nodes_p, self.law = fluid, motion, nodes_u, nodes_p, law
@@ -186,7 +193,7 @@ class SolidSolver:
         nodes_p: the interface's pressure nodes on ``wall.Q``.
     """
 
-    def __init__(self, wall, nodes_u: InterfaceNodes, nodes_p: InterfaceNodes):
+    def __init__(self, wall: AlphaWall, nodes_u: InterfaceNodes, nodes_p: InterfaceNodes):
         from dolfinx import fem
 
         self.wall, self.nodes_u, self.nodes_p = wall, nodes_u, nodes_p

@@ -189,3 +189,27 @@ def test_a_sliding_face_that_is_not_plane_is_refused():
     data = _mesh()
     with pytest.raises(Exception, match="not planar"):
         mesh_motion.MeshMotion(data.mesh, data.facet_tags, wall=[pipe.TAG_IN], sliding=[pipe.TAG_WALL])
+
+
+def test_place_starts_at_rest_and_reference_restores_the_geometry():
+    """``place`` moves the mesh to a stretched start with zero grid velocity; the next move to the same
+    wall displacement has zero grid velocity, one to a further stretch ``(eps2 - eps1) x / dt`` (closed
+    form); inside ``reference()`` the mesh is back at its reference coordinates, after it where it was."""
+    data = _mesh()
+    mesh = data.mesh
+    mm = mesh_motion.MeshMotion(mesh, data.facet_tags, wall=[pipe.TAG_WALL], sliding=[pipe.TAG_IN, pipe.TAG_OUT])
+    x0 = mesh.geometry.x.copy()
+    stretch = lambda eps: (lambda x: np.vstack([eps * x[0], 0.0 * x[1], 0.0 * x[2]]))
+    mm.place(stretch(0.02))
+    assert np.abs(mesh.geometry.x - x0 * np.array([1.02, 1.0, 1.0])).max() < 1e-12 * CASE.L
+    assert not np.any(mm.u_g.x.array)
+    mm.move(stretch(0.02), dt=1e-3)
+    assert np.abs(mm.u_g.x.array).max() < 1e-12 * CASE.L / 1e-3
+    mm.move(stretch(0.03), dt=1e-3)
+    expected = (0.01 * mm._X_ref[:, 0]) / 1e-3
+    assert np.abs(mm.u_g.x.array.reshape(-1, 3)[:, 0] - expected).max() < 1e-9 * CASE.L / 1e-3
+    moved = mesh.geometry.x.copy()
+    with mm.reference():
+        assert np.array_equal(mesh.geometry.x, x0)
+    assert np.array_equal(mesh.geometry.x, moved)
+    mm.destroy()

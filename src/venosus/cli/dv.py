@@ -9,12 +9,10 @@ from __future__ import annotations
 import json
 import pathlib
 
-from venosus.cli import dv_calibrate, dv_wall
-from venosus.cli.dv_common import DEFAULT_CASE, DEFAULT_GRID, MAX_CYCLES
+from venosus.cli import dv_calibrate, dv_flow, dv_fsi, dv_wall
 from venosus.cli.dv_common import geometry as _geometry
 from venosus.cli.dv_common import grid_level as _grid
 from venosus.cli.dv_common import int_in as _int_in
-from venosus.cli.dv_common import overrides as _overrides
 from venosus.cli.options import renamed
 from venosus.io.outputs import output_dir
 from venosus.io.schema import check_number
@@ -77,31 +75,9 @@ def _cfd(args) -> int:
 
     from venosus.threed import cfd
 
-    from venosus.lumped.forcing import load
-
-    _geometry(args)  # validates --case and --set before any meshing
-    _grid(args)
-    _int_in(args.cycles, "--cycles", 1, MAX_CYCLES)
-    check_number(args.ramp, "--ramp", lo=0.0, hi=2.0, unit="s")
-    _int_in(args.fields_every, "--fields-every", 0, 10_000)
-    if args.steps is not None:
-        _int_in(args.steps, "--steps", cfd.MIN_STEPS, 1_000_000)
-    if args.wave_speed is not None:
-        check_number(args.wave_speed, "--wave-speed", lo=0.0, hi=100.0, lo_open=True, unit="m/s")
-    if args.ivc_waveform:
-        load(args.ivc_waveform)  # a bad table is refused before any meshing
-    check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0, hi=30.0, unit="mmHg")
-    ends_cal = dv_calibrate.ends_calibration(args)
+    cfg, ends_cal = dv_flow.flow_config(args, cfd.MIN_STEPS)
     output_dir(args.out, files=("summary.json", "history.csv", "fields.xdmf", "velocity_profiles.png",
                                 "histories.png"))  # last: a refused run leaves no folder behind
-    cfg = cfd.CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
-                        solver=args.solver, scheme=args.scheme, convection=args.convection,
-                        max_steps=args.steps,
-                        wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
-                        fields_every=args.fields_every, ivc_waveform=args.ivc_waveform or "",
-                        A_wave_extra_mmHg=args.a_wave_extra_mmhg, wave_speed_table=args.wave_speed_table,
-                        Rc_HeR_mmHg_s_ml=ends_cal["Rc_HeR_mmHg_s_ml"] if ends_cal else None,
-                        calibration=ends_cal["source"] if ends_cal else "")
     comm = MPI.COMM_WORLD
     if comm.rank == 0:
         print(f"lumped ends: {dv_calibrate.describe(ends_cal)}", flush=True)
@@ -119,13 +95,7 @@ def register(sub) -> None:
     p = sub.add_parser("dv", help="3D model of the IUV/DV/LPV bifurcation (thesis chapter 8)")
     dv = p.add_subparsers(dest="dv_command", metavar="SUBCOMMAND")
 
-    def case_grid(q, grid_help: str):
-        q.add_argument("--case", type=int, default=DEFAULT_CASE, metavar="N",
-                       help=f"case of thesis Table 8.4, 1-9 (default: {DEFAULT_CASE}, the reference case)")
-        q.add_argument("--grid", type=int, default=DEFAULT_GRID, metavar="N",
-                       help=f"grid level 1-4 of Table 8.5 (default: {DEFAULT_GRID}, the coarsest); {grid_help}")
-        q.add_argument("--set", action="append", metavar="NAME=VALUE",
-                       help="override a geometry parameter (mm, deg), repeatable, e.g. notch_radius=0.5")
+    case_grid = dv_flow.case_grid
 
     m = dv.add_parser("mesh", help="mesh a Table 8.4 case (XDMF for ParaView)")
     case_grid(m, "grid 2 takes about a minute")
@@ -172,40 +142,10 @@ def register(sub) -> None:
     k.set_defaults(func=dv_calibrate.calibrate)
 
     c = dv.add_parser("cfd", help="rigid-wall CFD of a Table 8.4 case with lumped ends (summary.json, figures, XDMF)")
-    case_grid(c, "one cycle takes about 1 min on grid 1 and 7 min on grid 2 on two ranks (README, Speed)")
-    c.add_argument("--cycles", type=int, default=3, metavar="N",
-                   help="cardiac cycles after the ramp (0.43 s each; default: 3, as the thesis)")
-    c.add_argument("--ramp", type=float, default=0.2, metavar="S", help="initialisation ramp (s; default: 0.2)")
-    c.add_argument("--solver", choices=SOLVERS, default="lagged",
-                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (default); direct: LU every "
-                        "iteration; krylov: FGMRES + Schur field split, memory linear in the grid "
-                        "(docs/threed.md, Flow solvers)")
-    c.add_argument("--scheme", choices=SCHEMES, default="be",
-                   help="time scheme: be (backward Euler, default) or bdf2 (second order)")
-    c.add_argument("--convection", choices=CONVECTION, default="implicit",
-                   help="implicit: the convection iterated to the tolerance in each step (default); extrapolated: "
-                        "the convecting velocity from the last two levels (one matrix per step)")
-    c.add_argument("--steps", type=int, default=None, metavar="N",
-                   help="stop after N time steps (timing; summary.json then holds the last steps run, "
-                        "with truncated: true)")
-    c.add_argument("--wave-speed", type=float, default=None, metavar="M_S",
-                   help="constant wave speed (m/s) for Zc = rho c / A (default: the tube model of Table 8.2)")
-    c.add_argument("--wave-speed-table", metavar="DIR", default="",
-                   help="Zc(P) of a 'dv wall-static' folder (the static analysis, Fig. 8.5) instead of the tube model")
-    c.add_argument("--ends", metavar="FILE", default="",
-                   help="a calibration of the lumped ends ('dv calibrate' ends.json; default: the packaged "
-                        "reference calibration of case 2)")
-    c.add_argument("--uncalibrated", action="store_true",
-                   help="the raw Table 8.3 ends, without the reference-case calibration")
-    c.add_argument("--ivc-waveform", metavar="FILE", default="",
-                   help="CSV table t_over_T,PW replacing the built-in IVC waveform PW(t) of Eq. 8.22 (the "
-                        "1D scenarios' ivc_waveform)")
-    c.add_argument("--a-wave-extra-mmhg", type=float, default=0.0, metavar="MMHG",
-                   help="extra height of the IVC A wave (mmHg; raised end-diastolic pressure; the 1D "
-                        "scenarios' A_wave_extra_mmHg; default: 0)")
-    c.add_argument("--fields-every", type=int, default=4, metavar="N",
-                   help="XDMF output every N steps of the last cycle (0: none; default: 4)")
-    c.add_argument("--out", default="dv_cfd", metavar="DIR", help="output folder (default: dv_cfd)")
+    dv_flow.flow_flags(c, "one cycle takes about 1 min on grid 1 and 7 min on grid 2 on two ranks (README, Speed)",
+                       "dv_cfd")
     c.set_defaults(func=_cfd)
+
+    dv_fsi.register(dv)
 
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

@@ -18,7 +18,6 @@ displacement at the last step, for ParaView) and ``checkpoint/`` (the state afte
 
 from __future__ import annotations
 
-import pickle
 import time
 from pathlib import Path
 
@@ -96,7 +95,8 @@ def cmd_tube(args) -> int:
     from mpi4py import MPI
 
     from venosus.coupling import AbsoluteNorm, Convergence, Linear, RelativeNorm
-    from venosus.errors import ComputationError, InputError
+    from venosus.errors import ComputationError
+    from venosus.io import checkpoint
     from venosus.io.outputs import output_dir, written
     from venosus.io.results import write_json
     from venosus.threed.fsi_run import PROBES, TubeFSI, TubeNumerics, front_speed
@@ -108,11 +108,9 @@ def cmd_tube(args) -> int:
     say = (lambda *a: print(*a, flush=True)) if root else (lambda *a: None)
     s = check(args)
     out = output_dir(args.out, files=FILES)
-    ckdir = out / "checkpoint"
-    ckfile = ckdir / f"rank{comm.rank}of{comm.size}.pkl"
-    if s["resume"] and not ckfile.is_file():
-        raise InputError(f"--resume: {ckfile} does not exist (expected the checkpoint of a run with --out {args.out} "
-                         f"on {comm.size} rank(s))")
+    settings = {k: v for k, v in s.items() if k not in ("resume", "steps")}
+    if s["resume"] and not checkpoint.path(out, comm).is_file():
+        checkpoint.read(out, comm, settings)  # the one-line refusal, before any meshing
     bench = TubeBenchmark(steps=s["steps"], dt=s["dt"])
     numerics = TubeNumerics(grid=s["grid"], solver=s["solver"], material=s["wall"], scheme=s["scheme"])
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)
@@ -125,14 +123,10 @@ def cmd_tube(args) -> int:
         f"{bench.dt * 1e3:g} ms; Moens-Korteweg c = {bench.moens_korteweg:.3f} m/s; set-up {model.t_setup:.1f} s")
     rows: list[list[float]] = []
     if s["resume"]:
-        with ckfile.open("rb") as fh:
-            saved = pickle.load(fh)
-        if saved["settings"] != {k: v for k, v in s.items() if k not in ("resume", "steps")}:
-            raise InputError(f"--resume: the checkpoint in {ckdir} was written with other settings "
-                             f"({saved['settings']})")
+        saved = checkpoint.read(out, comm, settings)
         run.restore_checkpoint(saved["coupled"])
         rows = saved["rows"]
-        say(f"resumed after step {run.n} (t = {run.time * 1e3:.2f} ms) from {ckdir}")
+        say(f"resumed after step {run.n} (t = {run.time * 1e3:.2f} ms) from {out / 'checkpoint'}")
     else:
         run.initialise()
     cols = columns()
@@ -179,15 +173,7 @@ def cmd_tube(args) -> int:
             with written(hist_path), hist_path.open("a") as fh:
                 fh.write(",".join(f"{v:.9g}" for v in rows[-1]) + "\n")
         if s["checkpoint_every"] and rec.step % s["checkpoint_every"] == 0:
-            if root:
-                ckdir.mkdir(exist_ok=True)
-            comm.Barrier()
-            state = {"settings": {k: v for k, v in s.items() if k not in ("resume", "steps")},
-                     "coupled": run.save_checkpoint(), "rows": rows}
-            tmp = ckfile.with_suffix(".tmp")
-            with written(tmp), tmp.open("wb") as fh:
-                pickle.dump(state, fh)
-            tmp.replace(ckfile)
+            checkpoint.write(out, comm, settings, {"coupled": run.save_checkpoint(), "rows": rows})
         if rec.step % every == 0 or rec.step == bench.steps:
             its = [r[2] for r in rows]
             say(f"step {rec.step}/{bench.steps} (t = {rec.time * 1e3:.2f} ms): {rec.iterations} coupling iterations "

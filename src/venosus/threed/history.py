@@ -4,7 +4,7 @@
 ``t_s``, ``iterations`` (nonlinear), ``linear_iterations``, ``step_s`` (wall time of the step), then
 per lumped-end face ``Q_<face>_ml_min`` (outward flow) and ``P_<face>_mmHg`` (face pressure), then
 per section ``<section>_Q``, ``_A``, ``_Vmax``, ``_Vmean`` (SI, :meth:`SectionSampler.measure
-<venosus.threed.post.SectionSampler.measure>`). :attr:`History.columns` is the mapping that
+<venosus.threed.post.SectionSampler.measure>`), then the caller's ``extra`` columns. :attr:`History.columns` is the mapping that
 :mod:`venosus.threed.report` reduces and writes as ``history.csv`` (in this column order).
 :meth:`History.record_profiles` keeps the u.n samples of chosen sections for the profile figure.
 
@@ -26,23 +26,27 @@ SECTION_QUANTITIES = ("Q", "A", "Vmax", "Vmean")
 class History:
     """Columns of per-step values for the lumped-end ``faces`` and the ``sections`` (names)."""
 
-    def __init__(self, faces, sections, profile_sections=()):
+    def __init__(self, faces, sections, profile_sections=(), extra=()):
         self.faces = tuple(faces)
         self.sections = tuple(sections)
+        self.extra = tuple(extra)
         self.columns: dict[str, list] = {"t_s": [], "iterations": [], "linear_iterations": [], "step_s": []}
         for k in self.faces:
             self.columns[f"Q_{k}_ml_min"], self.columns[f"P_{k}_mmHg"] = [], []
         for name in self.sections:
             for q in SECTION_QUANTITIES:
                 self.columns[f"{name}_{q}"] = []
+        for name in self.extra:  # a caller's own columns (e.g. the FSI's coupling iterations), last
+            self.columns[name] = []
         #: u.n over each of ``profile_sections``, one array per recorded step
         self.profiles: dict[str, list] = {name: [] for name in profile_sections}
 
     def __getitem__(self, key: str) -> list:
         return self.columns[key]
 
-    def record(self, ns, samplers, iterations: int, step_s: float) -> None:
-        """Append the state after a step: time, iteration counts, face flows and pressures, sections."""
+    def record(self, ns, samplers, iterations: int, step_s: float, extra: dict | None = None) -> None:
+        """Append the state after a step: time, iteration counts, face flows and pressures, sections,
+        and the ``extra`` columns (a value for each name given at construction)."""
         h = self.columns
         h["t_s"].append(ns.t), h["iterations"].append(iterations), h["step_s"].append(step_s)
         h["linear_iterations"].append(ns.linear_iterations)
@@ -53,6 +57,8 @@ class History:
             m = samplers[name].measure(ns.u_n)
             for q in SECTION_QUANTITIES:
                 h[f"{name}_{q}"].append(m[q])
+        for name in self.extra:
+            h[name].append((extra or {})[name])
 
     def record_profiles(self, ns, samplers) -> None:
         """Append u.n over each profile section (collective: every rank calls it)."""

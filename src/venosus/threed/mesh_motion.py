@@ -37,6 +37,7 @@ refused (the mesh stays as it was) with :class:`MeshQualityError`.
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import contextmanager
 
 import numpy as np
 import ufl
@@ -211,6 +212,39 @@ class MeshMotion:
                 self.fluid.lifting = True
             self.fluid.mesh_moved()
         return inc
+
+    def place(self, d_wall: fem.Function | Callable) -> None:
+        """Start from the harmonic extension of ``d_wall`` at rest: the mesh moved there with zero grid
+        (and wall) velocity, the displacement history reset to it (the initial configuration of a
+        coupled run whose wall starts displaced, e.g. stretched by its end displacements)."""
+        d = self.displacement(d_wall).x.array
+        bs = self.mesh.geometry.dim
+        x_old = self.mesh.geometry.x.copy()
+        self.mesh.geometry.x[:, :bs] = self.x_ref[:, :bs] + d.reshape(-1, bs)[self._node_dof]
+        q, cell = self.quality()
+        if not q >= self.min_quality:
+            self.mesh.geometry.x[:] = x_old
+            raise MeshQualityError(f"mesh motion: the initial displacement gives a worst cell quality (det J / "
+                                   f"det J_ref) of {q:.3g}, below {self.min_quality:g} (local cell {cell})")
+        self.last_quality = q
+        self._d_prev, self._d_prev2, self._dt_prev = d.copy(), None, None
+        self.u_g.x.array[:] = 0.0
+        if self.fluid is not None:
+            self.fluid.u_g.x.array[:] = 0.0
+            self.fluid.u_wall.x.array[:] = 0.0
+            self.fluid.mesh_moved()
+
+    @contextmanager
+    def reference(self):
+        """``with motion.reference():`` the mesh at its reference coordinates inside the block (to
+        evaluate fields at reference points: the ALE map of a point, e.g. section samplers made on the
+        reference mesh), moved back after it. Nothing is re-assembled."""
+        x = self.mesh.geometry.x.copy()
+        self.mesh.geometry.x[:] = self.x_ref
+        try:
+            yield
+        finally:
+            self.mesh.geometry.x[:] = x
 
     def destroy(self) -> None:
         for obj in (self._ksp, self._A, self._A0, self._b):

@@ -267,6 +267,13 @@ def newton_options(cfg: SolidConfig) -> dict:
             "pc_factor_mat_solver_type": "mumps"}
 
 
+#: SNES options on top of :func:`venosus.threed.solid.newton_options`: the Jacobian and its LU made at
+#: the first iteration of the first step and kept (modified Newton; exact for a linear wall at a
+#: constant dt), a full step each iteration (no line search: the residual is exact, the step is not)
+LAGGED = {"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True, "snes_lag_preconditioner": -2,
+          "snes_lag_preconditioner_persists": True, "snes_linesearch_type": "basic"}
+
+
 def _frame(e: EndFrame):
     n = np.asarray(e.normal, float) / np.linalg.norm(e.normal)
     a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])

@@ -40,11 +40,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed.solid import (StaticWall, end_penalty, follower_load, newton_options,
+from venosus.threed.solid import (LAGGED, StaticWall, end_penalty, follower_load, newton_options,
                                   penalty_modulus, strain_energy)
 
 #: wall density of Sec. 8.2.2 (kg/m^3)
 WALL_DENSITY = 1200.0
+#: the Newton Jacobians of ``DynamicWall(jacobian=...)``: "full" (a new one every iteration) or "lagged"
+#: (modified Newton: kept across iterations and steps, renewed after a slow or failed solve; the FSI's)
+JACOBIANS = ("full", "lagged")
 
 
 def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
@@ -116,15 +119,26 @@ class AlphaWall:
             self.P_new.x.array[:n] = arr
             self.P_new.x.scatter_forward()
 
-    def step(self, dt: float, pressure) -> StepReport:
-        """Advance by ``dt`` (s) with the lumen pressure ``pressure`` at the end of the step (Pa: a
-        number, the owned P1 values, or a DOLFINx Function); one Newton solve (SNES). Raises
-        :class:`ConvergenceError` (state unchanged) when SNES does not converge."""
-        if not (np.isfinite(dt) and dt > 0):
-            raise InputError(f"{self.label}: time step must be positive, not {dt}")
-        saved = self.checkpoint()
-        self._set_load(pressure)
-        self._dt.value = float(dt)
+    #: a lagged wall (``lagged`` true: the SNES options of :data:`venosus.threed.solid.LAGGED`) makes a
+    #: new Jacobian for the next solve after one that needed more Newton iterations than this, and
+    #: retries a failed solve once with a new one (a choice)
+    refresh_after = 8
+    lagged = False
+
+    def _refresh_jacobian(self) -> None:
+        """Make the Jacobian (and its LU) anew at the next Newton iteration, then keep it again."""
+        from petsc4py import PETSc
+
+        snes = self.problem.solver
+        prefix, opts = snes.getOptionsPrefix() or "", PETSc.Options()
+        for k in ("snes_lag_jacobian", "snes_lag_preconditioner"):  # (no petsc4py call sets the lag)
+            opts[prefix + k] = -2
+        snes.setFromOptions()
+        for k in ("snes_lag_jacobian", "snes_lag_preconditioner"):
+            opts.delValue(prefix + k)
+        self.jacobians += 1
+
+    def _newton(self, dt: float) -> tuple[bool, int, float, int]:
         # predictor: u_{n+1} = u_n + dt v_n + dt^2 / 2 a_n
         self.w.x.array[self._umap] = (self.u_n.x.array + dt * self.v_n.x.array
                                       + 0.5 * dt ** 2 * self.a_n.x.array)
@@ -132,11 +146,32 @@ class AlphaWall:
         self.problem.solve()
         reason, its = snes.getConvergedReason(), int(snes.getIterationNumber())
         res = float(snes.getFunction()[0].norm())
-        if not (reason > 0 and np.isfinite(res) and np.all(np.isfinite(self.w.x.array))):
+        return reason > 0 and np.isfinite(res) and bool(np.all(np.isfinite(self.w.x.array))), its, res, reason
+
+    def step(self, dt: float, pressure) -> StepReport:
+        """Advance by ``dt`` (s) with the lumen pressure ``pressure`` at the end of the step (Pa: a
+        number, the owned P1 values, or a DOLFINx Function); one Newton solve (SNES; a lagged wall
+        retries once with a new Jacobian). Raises :class:`ConvergenceError` (state unchanged) when SNES
+        does not converge."""
+        if not (np.isfinite(dt) and dt > 0):
+            raise InputError(f"{self.label}: time step must be positive, not {dt}")
+        saved = self.checkpoint()
+        self._set_load(pressure)
+        self._dt.value = float(dt)
+        ok, its, res, reason = self._newton(dt)
+        if not ok and self.lagged:
+            self.restore(saved)
+            self._set_load(pressure)
+            self._refresh_jacobian()
+            ok, its2, res, reason = self._newton(dt)
+            its += its2
+        if not ok:
             self.restore(saved)
             raise ConvergenceError(
                 f"{self.label}: Newton failed in the step t = {self.t:.6g} -> {self.t + dt:.6g} s "
                 f"(SNES reason {reason}, {its} iterations, residual {res:.3g})", iterations=its, residual=res)
+        if self.lagged and its > self.refresh_after:
+            self._refresh_jacobian()
         u1 = self.w.x.array[self._umap]
         u0, v0, a0 = self.u_n.x.array, self.v_n.x.array, self.a_n.x.array
         a1 = new_acceleration(u1, u0, v0, a0, dt, self.beta)
@@ -206,7 +241,8 @@ class DynamicWall(AlphaWall):
 
     label = "dynamic wall"
 
-    def __init__(self, static: StaticWall, density: float = WALL_DENSITY, rho_inf: float = 1.0):
+    def __init__(self, static: StaticWall, density: float = WALL_DENSITY, rho_inf: float = 1.0,
+                 jacobian: str = "full"):
         import mpi4py  # noqa: F401
         import ufl
         from dolfinx import fem
@@ -214,6 +250,9 @@ class DynamicWall(AlphaWall):
 
         if not density > 0:
             raise InputError(f"wall density must be positive, not {density} kg/m^3")
+        if jacobian not in JACOBIANS:
+            raise InputError(f"dynamic wall: jacobian {jacobian!r}, expected one of {', '.join(JACOBIANS)}")
+        self.lagged, self.jacobians = jacobian == "lagged", 0
         self.static, self.mesh, self.config = static, static.mesh, static.config
         self.density, self.rho_inf = float(density), float(rho_inf)
         am, af, gamma, beta = alpha_parameters(self.rho_inf)
@@ -258,7 +297,7 @@ class DynamicWall(AlphaWall):
         self.problem = NonlinearProblem(
             residual, self.w, petsc_options_prefix="venosus_solid_dynamic_",
             form_compiler_options={"quadrature_degree": cfg.quadrature_degree},
-            petsc_options=newton_options(cfg))
+            petsc_options=newton_options(cfg) | (LAGGED if self.lagged else {}))
         uu = self.u_n
         Fn = I3 + ufl.grad(uu)
         self._strain = fem.form(sum(strain_energy(Fn.T * Fn, m) * dx(tag)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from venosus.errors import InputError
-from venosus.threed.solid import SolidConfig, follower_load, newton_options
+from venosus.threed.solid import LAGGED, SolidConfig, follower_load, newton_options
 from venosus.threed.solid_dynamic import AlphaWall, StepReport, alpha_parameters, new_acceleration
 
 
@@ -54,12 +54,6 @@ def svk_energy(C, E: float, nu: float):
     G = 0.5 * (C - ufl.Identity(3))
     return 0.5 * lam * ufl.tr(G) ** 2 + mu * ufl.inner(G, G)
 
-
-#: SNES options on top of :func:`venosus.threed.solid.newton_options`: the Jacobian and its LU made at
-#: the first iteration of the first step and kept (modified Newton; exact for the linear material at a
-#: constant dt), a full step each iteration (no line search: the residual is exact, the step is not)
-LAGGED = {"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True, "snes_lag_preconditioner": -2,
-          "snes_lag_preconditioner_persists": True, "snes_linesearch_type": "basic"}
 
 
 class ElasticWall(AlphaWall):
@@ -95,6 +89,7 @@ class ElasticWall(AlphaWall):
         self.P_n, self.P_new = fem.Function(self.Q), fem.Function(self.Q)
         self.t = 0.0
         self.reports: list[StepReport] = []
+        self.lagged, self.jacobians = True, 0  # modified Newton (LAGGED below)
         fdim = mesh.topology.dim - 1
         mesh.topology.create_connectivity(fdim, mesh.topology.dim)
         clamped_facets = np.concatenate([facet_tags.find(int(t)) for t in np.atleast_1d(clamped)])

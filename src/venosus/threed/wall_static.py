@@ -70,12 +70,21 @@ def is_dv_wall(geom: Bifurcation, x_mm: np.ndarray) -> np.ndarray:
 
 def bifurcation_wall(comm, geom: Bifurcation, level, config: SolidConfig | None = None):
     """The wall solid of ``geom`` on grid ``level`` as a :class:`StaticWall` and the mesh facts."""
-    from dolfinx import mesh as dmesh
-
     from venosus.threed.mesh import SOLID_TAGS, bifurcation_mesh
 
     data, facts = bifurcation_mesh(comm, geom, level, wall=True, solid_only=True)
-    m = data.mesh
+    wall, counts = wall_solid(geom, data.mesh, data.facet_tags, SOLID_TAGS["interface"], config)
+    return wall, dict(facts, **counts)
+
+
+def wall_solid(geom: Bifurcation, mesh, facet_tags, inner: int, config: SolidConfig | None = None):
+    """The :class:`StaticWall` of a wall mesh of ``geom`` (the solid-only mesh, or the solid part of
+    the conforming FSI mesh: :func:`venosus.threed.fsi_mesh.split`): the Table 8.2 material of each cell
+    (:func:`is_dv_wall` of its midpoint), lumen surface tag ``inner``, the end frames of
+    :func:`end_frames`; with ``{"dv_cells", "cells"}`` (global counts)."""
+    from dolfinx import mesh as dmesh
+
+    m, comm = mesh, mesh.comm
     tdim = m.topology.dim
     n_local = m.topology.index_map(tdim).size_local
     cells = np.arange(n_local, dtype=np.int32)
@@ -85,10 +94,9 @@ def bifurcation_wall(comm, geom: Bifurcation, level, config: SolidConfig | None 
     tags = dmesh.meshtags(m, tdim, cells, values)
     mats = {MATERIAL_TAGS[k]: WallMaterial.from_thesis(k) for k in MATERIAL_TAGS}
     thin = min(geom.wall_thickness().values()) * MM
-    facts = dict(facts, dv_cells=int(comm.allreduce(int(dv.sum()))), cells=int(comm.allreduce(n_local)))
-    wall = StaticWall(m, tags, data.facet_tags, mats, SOLID_TAGS["interface"], end_frames(geom), thin,
-                      config or SolidConfig())
-    return wall, facts
+    counts = {"dv_cells": int(comm.allreduce(int(dv.sum()))), "cells": int(comm.allreduce(n_local))}
+    wall = StaticWall(m, tags, facet_tags, mats, int(inner), end_frames(geom), thin, config or SolidConfig())
+    return wall, counts
 
 
 def inflate(wall: StaticWall, pressures_mmHg, log=None) -> dict[str, np.ndarray]:

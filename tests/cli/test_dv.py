@@ -189,3 +189,29 @@ def test_calibrate_from_a_run_of_another_case_is_refused(tmp_path, capsys, no_me
     (run / "summary.json").write_text(json.dumps({"config": {"case": 3, "grid": 1}}))
     err = one_line_error(capsys, ["dv", "calibrate", "--from", str(run), "--out", str(tmp_path / "o")])
     assert "its run has case = 3; the calibration needs 2" in err
+
+
+# -- dv fsi -------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--cycles", "0"], "--cycles 0"), (["--steps", "3"], "--steps 3"), (["--tolerance", "1"], "--tolerance"),
+    (["--max-iterations", "0"], "--max-iterations 0"), (["--rho-inf", "1.5"], "--rho-inf"),
+    (["--coupling", "aitken", "--reuse", "4"], "--reuse 4"), (["--checkpoint-every", "-2"], "--checkpoint-every -2"),
+    (["--case", "12"], "case"), (["--ends", "nope.json"], "nope.json"),
+])
+def test_fsi_bad_arguments_exit_2_before_meshing(tmp_path, capsys, no_meshing, argv, needle):
+    err = one_line_error(capsys, ["dv", "fsi", *argv, "--out", str(tmp_path / "o")])
+    assert needle in err and not (tmp_path / "o").exists()
+
+
+def test_fsi_resume_without_a_checkpoint_exits_2_before_meshing(tmp_path, capsys, no_meshing):
+    err = one_line_error(capsys, ["dv", "fsi", "--resume", "--out", str(tmp_path / "o")])
+    assert "--resume" in err and "rank0of1.pkl does not exist" in err and not (tmp_path / "o").exists()
+
+
+def test_fsi_has_no_fields_flag(tmp_path, capsys):
+    """The flow fields on the moving mesh are not written (wall.xdmf is): the flag is not offered."""
+    with pytest.raises(SystemExit) as exc:
+        main(["dv", "fsi", "--fields-every", "2", "--out", str(tmp_path / "o")])
+    assert exc.value.code == 2 and "--fields-every" in capsys.readouterr().err

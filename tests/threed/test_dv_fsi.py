@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 
 pytest.importorskip("mpi4py")
+from mpi4py import MPI  # noqa: E402,F401  (before dolfinx)
+
 pytest.importorskip("dolfinx")
 
 from venosus.errors import InputError  # noqa: E402
@@ -54,3 +56,116 @@ def test_dpi_of_a_sinusoidal_diameter_is_eq_8_9():
     exact = lambda amp: (1 + amp) / (1 - amp) - 1  # max D / min D - 1
     assert out["DPI_DVout"] == pytest.approx(exact(a), rel=1e-4)
     assert out["DPI_DVin"] == pytest.approx(np.mean([exact(a), exact(2 * a), exact(3 * a)]), rel=1e-4)
+
+
+@pytest.mark.slow
+def test_the_bifurcation_restarts_4_steps_equal_2_plus_2(tmp_path):
+    """``venosus dv fsi`` on case 2, grid 1: 4 steps in one run, and 2 steps, then ``--resume`` to 4 from
+    the checkpoint, give the same history (to 1e-8 relative: the lagged LU's refactorisations follow
+    the GMRES counts, a run is not bit-reproducible); the coupling converged in every step, and the
+    summary of a truncated run holds the counts but no Table 8.4 columns. About 5 minutes."""
+    import csv
+
+    from venosus.cli import main
+
+    common = ["dv", "fsi", "--case", "2", "--grid", "1", "--uncalibrated"]
+    assert main([*common, "--steps", "4", "--out", str(tmp_path / "a")]) == 0
+    assert main([*common, "--steps", "2", "--checkpoint-every", "2", "--out", str(tmp_path / "b")]) == 0
+    assert main([*common, "--steps", "4", "--checkpoint-every", "2", "--resume", "--out", str(tmp_path / "b")]) == 0
+
+    def rows(name):
+        with open(tmp_path / name / "history.csv") as fh:
+            r = list(csv.DictReader(fh))
+        return r
+
+    a, b = rows("a"), rows("b")
+    assert len(a) == len(b) == 4
+    for key in ("Q_IUV_ml_min", "P_IUV_mmHg", "Q_DV_ml_min", "D_DVin_0_mm", "D_DVout_mm", "DVin_0_Vmax"):
+        x, y = (np.array([float(r[key]) for r in rows_]) for rows_ in (a, b))
+        assert np.allclose(x, y, rtol=1e-8, atol=1e-12 * np.abs(x).max()), key
+    import json
+
+    s = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert s["status"] == "ok" and s["steps"] == 4 and s["truncated"] and "h_DVin" not in s
+    assert all(1 <= n <= 50 for n in s["coupling_iterations_per_step"])
+
+
+class _Fakes:
+    """Just enough of a DVFSI for dv_fsi_run.run: a coupled solver that fails at step ``fail_at``."""
+
+    def __init__(self, fail_at):
+        from types import SimpleNamespace as NS
+
+        from venosus.coupling.coupled import StepRecord
+        from venosus.errors import ConvergenceError
+
+        class Comm:
+            rank, size = 0, 1
+
+            def Barrier(self):
+                pass
+
+            def allgather(self, x):
+                return [x]
+
+        class Coupled:
+            n, time, x = 0, 0.0, {"displacement": np.zeros((1, 3))}
+
+            def initialise(self):
+                pass
+
+            def step(self):
+                if self.n + 1 == fail_at:
+                    raise ConvergenceError("coupling step 3: 50 iterations, residual 1e-6", iterations=50,
+                                           residual=1e-6)
+                self.n += 1
+                ns.t = self.n * 0.005
+                return StepRecord(step=self.n, time=ns.t, converged=True, iterations=4, residual=1e-9,
+                                  residuals=(1e-6, 1e-9))
+
+        class Sampler:
+            def measure(self, u):
+                return {"Q": 1e-6, "A": 1e-6, "Vmax": 2.0, "Vmean": 1.0, "h": 0.5}
+
+            def normal_velocity(self, u):
+                return np.zeros(3)
+
+        class Motion:
+            def reference(self):
+                import contextlib
+
+                return contextlib.nullcontext()
+
+        ns = NS(t=0.0, linear_iterations=3, face_pressure={"IUV": 600.0, "DV": 500.0, "LPV": 500.0}, u_n=None,
+                flow=lambda k: 1e-6)
+        self.comm, self.coupled, self.ns, self.motion = Comm(), Coupled(), ns, Motion()
+        self.samplers = {k: Sampler() for k in ("DVin_0", "DVin_1", "DVin_2", "DVout", "IUV", "LPV")}
+        self.diameters = {"DVin_0": None}
+        self.wall = NS(reports=[], jacobians=1, rho_inf=0.9)
+        self.fluid = NS(solve=lambda x: x, flow_iterations=[3, 2])
+        self.solid = NS(solve=lambda x: x)
+        self.ecfg = NS(period=0.43, Q0_ml_min=96.7)
+        self.dofs = {"fluid": 1, "solid": 1, "interface_displacement_nodes": 1}
+        self.facts, self.t_setup, self.ends = {"cells": 1}, 0.0, {}
+
+    def diameter_columns(self, x):
+        return {"D_DVin_0_mm": 1.6}
+
+
+def test_a_failed_step_keeps_the_steps_done_and_says_so(tmp_path, monkeypatch):
+    from venosus.errors import ConvergenceError
+    from venosus.threed import dv_fsi_run
+    from venosus.threed.cfd import CFDConfig
+
+    monkeypatch.setattr(dv_fsi_run, "_write_wall", lambda model, path, done: None)
+    cfg = CFDConfig(case=2, grid=1, max_steps=6)
+    with pytest.raises(ConvergenceError, match=r"failed at step 3 of 6: coupling step 3.*the 2 steps done are in"):
+        dv_fsi_run.run(_Fakes(fail_at=3), cfg, tmp_path, checkpoint_every=0, log=lambda m: None)
+    import csv
+    import json
+
+    rows = list(csv.DictReader(open(tmp_path / "history.csv")))
+    assert [float(r["t_s"]) for r in rows] == [0.005, 0.01]
+    assert [int(r["coupling_iterations"]) for r in rows] == [4, 4]
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["status"] == "failed" and not s["converged"] and s["steps"] == 2 and "coupling step 3" in s["error"]

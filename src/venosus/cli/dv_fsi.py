@@ -76,10 +76,10 @@ def cmd_fsi(args) -> int:
     cfg, ends_cal = dv_flow.flow_config(args, MIN_STEPS)
     s = check(args)
     comm = MPI.COMM_WORLD
-    out = output_dir(args.out, files=dv_fsi_run.FILES)
     settings = {**{k: v for k, v in asdict(cfg).items() if k not in ("max_steps", "cycles")}, **s}
-    if args.resume and not checkpoint.path(out, comm).is_file():
-        checkpoint.read(out, comm, settings)  # the one-line refusal, before any meshing
+    if args.resume and not checkpoint.path(pathlib.Path(args.out), comm).is_file():
+        checkpoint.read(pathlib.Path(args.out), comm, settings)  # the one-line refusal, before any meshing
+    out = output_dir(args.out, files=dv_fsi_run.FILES)  # last: a refused run leaves no folder behind
     say = (lambda m: print(m, flush=True)) if comm.rank == 0 else (lambda m: None)
     say(f"lumped ends: {dv_flow.dv_calibrate.describe(ends_cal)}")
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)

@@ -100,6 +100,7 @@ def cmd_tube(args) -> int:
     from venosus.io.outputs import output_dir, written
     from venosus.io.results import write_json
     from venosus.threed.fsi_run import PROBES, TubeFSI, TubeNumerics, front_speed
+    from venosus.threed.fsi_solvers import time_solves
     from venosus.threed.fsi_tube import TubeBenchmark
     from venosus.units import MMHG
 
@@ -144,18 +145,7 @@ def cmd_tube(args) -> int:
     every = max(1, round(bench.steps / 10))
     t_start = time.perf_counter()
     timers = {"fluid": 0.0, "solid": 0.0}
-    fluid_solve, solid_solve = model.fluid.solve, model.solid.solve
-
-    def timed(fn, key):
-        def call(x):
-            t0 = time.perf_counter()
-            try:
-                return fn(x)
-            finally:
-                timers[key] += time.perf_counter() - t0
-        return call
-
-    model.fluid.solve, model.solid.solve = timed(fluid_solve, "fluid"), timed(solid_solve, "solid")
+    time_solves({"fluid": model.fluid, "solid": model.solid}, timers)
     failure = None
     while run.n < bench.steps:
         t0, f0, s0 = time.perf_counter(), timers["fluid"], timers["solid"]

@@ -76,6 +76,7 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
     from venosus.threed import ends as ends_mod
     from venosus.threed import report
     from venosus.threed.cfd import DV_SECTIONS, FACES, _schedule, peak_rss_mib
+    from venosus.threed.fsi_solvers import time_solves
     from venosus.threed.history import History
 
     comm, root = model.comm, model.comm.rank == 0
@@ -100,9 +101,7 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         f"{dofs['interface_displacement_nodes']} nodes; {sched.n_ramp} ramp + {cfg.cycles} x {sched.n_cycle} steps "
         f"of {cfg.dt * 1e3:g} ms on {comm.size} rank(s); set-up {model.t_setup:.0f} s")
     timers = {"fluid": 0.0, "solid": 0.0}
-    for side in ("fluid", "solid"):
-        solver = getattr(model, side)
-        solver.solve = _timed(solver.solve, timers, side)
+    time_solves({"fluid": model.fluid, "solid": model.solid}, timers)
     t_start, failure = time.perf_counter(), None
     while run_.n < sched.n_total:
         n = run_.n
@@ -176,16 +175,6 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         raise type(failure)(f"dv fsi case {cfg.case} grid {cfg.grid} failed at step {steps + 1} of {sched.n_total}: "
                             f"{failure}; {held}; summary.json says \"status\": \"failed\"") from None
     return summary
-
-
-def _timed(fn, timers: dict, key: str):
-    def call(x):
-        t0 = time.perf_counter()
-        try:
-            return fn(x)
-        finally:
-            timers[key] += time.perf_counter() - t0
-    return call
 
 
 def _write_wall(model, path: Path, done: list) -> None:

@@ -232,3 +232,20 @@ class SolidSolver:
 
     def finalise(self) -> None:
         """Nothing to release."""
+
+
+def time_solves(solvers: dict, timers: dict) -> None:
+    """Wrap each ``solvers[name].solve`` so that its wall time adds up in ``timers[name]`` (s)."""
+    import time
+
+    for name, solver in solvers.items():
+        timers.setdefault(name, 0.0)
+        solve = solver.solve
+
+        def call(x, solve=solve, name=name):
+            t0 = time.perf_counter()
+            try:
+                return solve(x)
+            finally:
+                timers[name] += time.perf_counter() - t0
+        solver.solve = call

@@ -143,6 +143,19 @@ class MeshMotion:
         return worst, (int(np.argmin(ratio)) if ratio.size and local == worst else -1)
 
     # -- one move ---------------------------------------------------------------------------------
+    def _set_geometry(self, d: np.ndarray, what: str) -> None:
+        """The mesh at the displacement ``d`` (the array of ``self.d``), or unmoved with a
+        :class:`MeshQualityError` naming ``what`` when that would bring the quality below ``min_quality``."""
+        bs = self.mesh.geometry.dim
+        x_old = self.mesh.geometry.x.copy()
+        self.mesh.geometry.x[:, :bs] = self.x_ref[:, :bs] + d.reshape(-1, bs)[self._node_dof]
+        q, cell = self.quality()
+        if not q >= self.min_quality:
+            self.mesh.geometry.x[:] = x_old
+            raise MeshQualityError(f"{what}: worst cell quality (det J / det J_ref) {q:.3g} below "
+                                   f"{self.min_quality:g} (local cell {cell}); mesh not moved")
+        self.last_quality = q
+
     def _boundary_values(self, d_wall) -> None:
         g = self._g.x.array
         if callable(d_wall) and not isinstance(d_wall, fem.Function):
@@ -187,15 +200,7 @@ class MeshMotion:
                 raise InputError("mesh motion without a fluid needs dt")
             dt = float(self.fluid.k_dt.value)
         d = self.displacement(d_wall).x.array
-        bs = self.mesh.geometry.dim
-        x_old = self.mesh.geometry.x.copy()
-        self.mesh.geometry.x[:, :bs] = self.x_ref[:, :bs] + d.reshape(-1, bs)[self._node_dof]
-        q, cell = self.quality()
-        if not q >= self.min_quality:
-            self.mesh.geometry.x[:] = x_old
-            raise MeshQualityError(f"mesh motion step {self.steps + 1}: worst cell quality (det J / det J_ref) "
-                                   f"{q:.3g} below {self.min_quality:g} (local cell {cell}); mesh not moved")
-        self.last_quality = q
+        self._set_geometry(d, f"mesh motion step {self.steps + 1}")
         bdf2 = self.scheme == "bdf2" and self._d_prev2 is not None and self._dt_prev == dt
         if bdf2:
             self.u_g.x.array[:] = (3.0 * d - 4.0 * self._d_prev + self._d_prev2) / (2.0 * dt)
@@ -218,15 +223,7 @@ class MeshMotion:
         (and wall) velocity, the displacement history reset to it (the initial configuration of a
         coupled run whose wall starts displaced, e.g. stretched by its end displacements)."""
         d = self.displacement(d_wall).x.array
-        bs = self.mesh.geometry.dim
-        x_old = self.mesh.geometry.x.copy()
-        self.mesh.geometry.x[:, :bs] = self.x_ref[:, :bs] + d.reshape(-1, bs)[self._node_dof]
-        q, cell = self.quality()
-        if not q >= self.min_quality:
-            self.mesh.geometry.x[:] = x_old
-            raise MeshQualityError(f"mesh motion: the initial displacement gives a worst cell quality (det J / "
-                                   f"det J_ref) of {q:.3g}, below {self.min_quality:g} (local cell {cell})")
-        self.last_quality = q
+        self._set_geometry(d, "mesh motion, initial displacement")
         self._d_prev, self._d_prev2, self._dt_prev = d.copy(), None, None
         self.u_g.x.array[:] = 0.0
         if self.fluid is not None:

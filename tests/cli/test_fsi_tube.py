@@ -54,6 +54,7 @@ def test_resume_without_a_checkpoint_exits_2(tmp_path, capsys):
     assert rc == 2 and "--resume" in err and "rank0of1.pkl" in err and len(err.splitlines()) == 1
 
 
+@pytest.mark.slow  # 20 s; the restart itself is tests/threed/test_fsi_tube.py's 4 = 2 + 2, the files tests/io
 def test_a_short_run_and_its_resume(tmp_path, capsys):
     pytest.importorskip("dolfinx")
     pytest.importorskip("gmsh")

@@ -321,10 +321,12 @@ class NavierStokes:
         self.u_k.x.array[:] = self.w_h.x.array[self._v_map]
         self.p_k.x.array[:] = self.w_h.x.array[self._p_map]
 
-    def step(self, ends: Callable[[dict, dict], dict], dt: float | None = None) -> int:
+    def step(self, ends: Callable[[dict, dict], dict], dt: float | None = None, guess=None) -> int:
         """Advance one time step. ``ends(Q, P3) -> {face: (a, b)}`` gives, for the outward face flows
         ``Q*`` (m^3/s) and mean face pressures ``P*`` (Pa) of the latest iterate, the coefficients of
         the face pressure at the new time level, ``P = a + b Q`` (a prescribed pressure has b = 0).
+        ``guess``: ``(u, P)``, the velocity dofs and face pressures to start the iteration from instead
+        of the extrapolation of the last two levels (a coupled step's previous solve of the same step).
         Returns the number of nonlinear iterations."""
         prm = self.params
         if dt is not None:
@@ -347,6 +349,9 @@ class NavierStokes:
         # extrapolated convection: w = u^n with backward Euler (the semi-implicit Euler scheme; its linear
         # extrapolation failed on the bifurcation at t = 0.47 s), the linear extrapolation with BDF2
         self._w_ext.x.array[:] = self.u_k.x.array if bdf2 else un
+        if guess is not None:
+            self.u_k.x.array[:] = guess[0]
+            P = np.asarray(guess[1], dtype=float).copy()
         self.linear_iterations = 0
         refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
                    or self.last_iterations > 6)

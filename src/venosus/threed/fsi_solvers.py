@@ -111,6 +111,7 @@ class FluidSolver:
         self._start = None
         self._t = None
         self.flow_iterations: list[int] = []   # nonlinear flow iterations of every solve of the step
+        self._guess = None                     # (velocity, face pressures) of the step's last solve
 
     def initialise(self) -> None:
         self._start = self.save_checkpoint()
@@ -122,14 +123,20 @@ class FluidSolver:
         self._t = float(t)
         self._start = self.save_checkpoint()
         self.flow_iterations = []
+        self._guess = None
 
     def solve(self, x: Interface) -> Interface:
+        """The flow of the step on the mesh of ``x``; after the step's first solve the flow iteration
+        starts from the previous solve's velocity and face pressures (the same answer to the flow's
+        tolerance, in fewer iterations: the iterates of a step differ little)."""
         self._restore(self._start, reassemble=False)  # the move below re-assembles
         dt = self._t - self.fluid.t
         self._d.x.array[:] = 0.0
         self.nodes_u.scatter(x["displacement"], self._d.x.array)
         self.motion.move(self._d, dt)
-        self.flow_iterations.append(self.fluid.step(self.law.coefficients(self._t, dt, self.fluid), dt))
+        ns = self.fluid
+        self.flow_iterations.append(ns.step(self.law.coefficients(self._t, dt, ns), dt, guess=self._guess))
+        self._guess = (ns.u_n.x.array.copy(), np.array([ns.face_pressure[k] for k in ns.faces], dtype=float))
         return self.output()
 
     def finalise_step(self) -> None:

@@ -30,7 +30,8 @@ def _mesh(args) -> int:
     _grid(args)
     out = output_dir(args.out, files=("mesh.json", f"case{args.case}_grid{args.grid}_{name}.xdmf"))
     geom, calibration = mesh.calibrated(comm, geom)
-    data, facts = mesh.bifurcation_mesh(comm, geom, args.grid, wall=args.wall)
+    check_number(args.dv_cells, "--dv-cells", lo=0.0, hi=mesh.MAX_DV_ACROSS)
+    data, facts = mesh.bifurcation_mesh(comm, geom, mesh.dv_resolved(args.grid, args.dv_cells), wall=args.wall)
     mesh.write_xdmf(out / f"case{args.case}_grid{args.grid}_{name}.xdmf", data)
     if comm.rank == 0:
         print(f"case {args.case} grid {args.grid}: {facts['cells']} cells (fluid), "
@@ -128,9 +129,18 @@ def register(sub) -> None:
                    help="output folder (default: dv_wall_static)")
     w.set_defaults(func=dv_wall.wall_static)
 
+    u = dv.add_parser("unload", help="the initial (unloaded) diameters of the compliant model: static inflation "
+                      "to Table 8.4's diameters at the design pressures (for dv fsi --initial-geometry)")
+    case_grid(u, "Table 8.5 grid level of the wall mesh")
+    u.add_argument("--pressures-mmhg", metavar="P_IUV,P_LPV,P_DV", default="",
+                   help="the design pressures (default: the cycle-mean face pressures of the calibration's last run)")
+    u.add_argument("--ends", metavar="FILE", default="", help="the calibration whose pressures to use (default: packaged)")
+    u.add_argument("--out", default="dv_unload", metavar="DIR", help="output folder (default: dv_unload)")
+    u.set_defaults(func=dv_wall.unload)
+
     k = dv.add_parser("calibrate", help="the reference-case calibration of the lumped ends: Rc_HeR for the "
                       "measured flow split (Sec. 8.2.2)")
-    case_grid(k, "each run is a dv cfd run on it")
+    case_grid(k, "each run is a dv cfd run on it", dv_cells=False)
     k.add_argument("--target-split", type=float, default=None, metavar="S",
                    help="Q_DV/Q_IUV to reach (default: Haugen's measured 54.2/96.7 = 0.5605)")
     k.add_argument("--cycles", type=int, default=2, metavar="N", help="cardiac cycles per CFD run (default: 2)")

@@ -16,13 +16,17 @@ from venosus.io.schema import check_number
 from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
 
 
-def case_grid(q, grid_help: str) -> None:
+def case_grid(q, grid_help: str, dv_cells: bool = True) -> None:
     q.add_argument("--case", type=int, default=DEFAULT_CASE, metavar="N",
                    help=f"case of thesis Table 8.4, 1-9 (default: {DEFAULT_CASE}, the reference case)")
     q.add_argument("--grid", type=int, default=DEFAULT_GRID, metavar="N",
                    help=f"grid level 1-4 of Table 8.5 (default: {DEFAULT_GRID}, the coarsest); {grid_help}")
     q.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="override a geometry parameter (mm, deg), repeatable, e.g. notch_radius=0.5")
+    if dv_cells:
+        q.add_argument("--dv-cells", type=float, default=0.0, metavar="N",
+                       help="cells across the local DV radius, 0-12 (the DV-resolved grids; default: 0, the "
+                            "grid level as it is)")
 
 
 def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None:
@@ -73,6 +77,7 @@ def flow_config(args, min_steps: int):
 
     _geometry(args)  # validates --case and --set before any meshing
     _grid(args)
+    check_number(args.dv_cells, "--dv-cells", lo=0.0, hi=12.0)
     _int_in(args.cycles, "--cycles", 1, MAX_CYCLES)
     check_number(args.ramp, "--ramp", lo=0.0, hi=2.0, unit="s")
     fields_every = _int_in(getattr(args, "fields_every", 0), "--fields-every", 0, 10_000)
@@ -84,7 +89,7 @@ def flow_config(args, min_steps: int):
         load(args.ivc_waveform)  # a bad table is refused before any meshing
     check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0, hi=30.0, unit="mmHg")
     ends_cal = dv_calibrate.ends_calibration(args)
-    cfg = CFDConfig(case=args.case, grid=args.grid, cycles=args.cycles, t_ramp=args.ramp,
+    cfg = CFDConfig(case=args.case, grid=args.grid, dv_cells=args.dv_cells, cycles=args.cycles, t_ramp=args.ramp,
                     solver=args.solver, scheme=args.scheme, convection=args.convection, max_steps=args.steps,
                     wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
                     fields_every=fields_every, ivc_waveform=args.ivc_waveform or "",

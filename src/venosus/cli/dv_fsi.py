@@ -46,6 +46,9 @@ def register(dv) -> None:
                    help=f"coupling iterations per step before the run fails, 1-1000 (default: {MAX_ITERATIONS_DEFAULT})")
     f.add_argument("--rho-inf", type=float, default=None, metavar="R",
                    help="the wall's generalised-alpha spectral radius, 0-1 (default: 0.9)")
+    f.add_argument("--initial-geometry", metavar="FILE", default="",
+                   help="the initial diameters of 'dv unload' (initial_geometry.json); --set items win over them "
+                        "(default: Table 8.4's diameters as the initial geometry)")
     f.add_argument("--checkpoint-every", type=int, default=10, metavar="N",
                    help="write checkpoint/ every N steps, 0: never (default: 10)")
     f.add_argument("--resume", action="store_true", help="continue from --out's checkpoint/")
@@ -74,6 +77,12 @@ def cmd_fsi(args) -> int:
     from venosus.threed import dv_fsi_run
 
     cfg, ends_cal = dv_flow.flow_config(args, MIN_STEPS)
+    if args.initial_geometry:
+        from dataclasses import replace
+
+        from venosus.cli.dv_wall import initial_geometry
+
+        cfg = replace(cfg, geometry={**initial_geometry(args.initial_geometry, args.case), **cfg.geometry})
     s = check(args)
     comm = MPI.COMM_WORLD
     settings = {**{k: v for k, v in asdict(cfg).items() if k not in ("max_steps", "cycles")}, **s}

@@ -5,6 +5,7 @@ from __future__ import annotations
 from venosus.cli.dv_common import geometry, grid_level
 from venosus.errors import InputError
 from venosus.io.outputs import output_dir
+from venosus.io.schema import check_number
 
 
 def _pressure_list(text: str, flag: str) -> list[float]:
@@ -33,7 +34,8 @@ def wall_static(args) -> int:
         else wall_static.PRESSURES_MMHG, "--pressures-mmhg")
     out = output_dir(args.out, files=("summary.json", "zc.png", "wave_speed_IUV.csv"))
     comm = MPI.COMM_WORLD
-    res = wall_static.run(comm, geom, args.grid, p, out, log=lambda m: print(m, flush=True))
+    check_number(args.dv_cells, "--dv-cells", lo=0.0, hi=12.0)
+    res = wall_static.run(comm, geom, args.grid, p, out, log=lambda m: print(m, flush=True), dv_cells=args.dv_cells)
     if comm.rank == 0:
         for f, d in res["faces"].items():
             print(f"Gamma_{f}: A {d['A_mm2'][0]:.3f} -> {d['A_mm2'][-1]:.3f} mm^2, c {min(d['c_m_s']):.2f}-"
@@ -41,3 +43,81 @@ def wall_static(args) -> int:
         print(f"{res['newton']['load_steps']} load steps, {res['newton']['iterations_total']} Newton iterations, "
               f"{res['seconds']:.0f} s; tables in {out}/wave_speed_*.csv (use with dv cfd --wave-speed-table {out})")
     return 0
+
+
+def unload(args) -> int:
+    """``venosus dv unload``: the initial diameters whose static inflation gives Table 8.4's
+    (:mod:`venosus.threed.unloaded`), into ``initial_geometry.json`` for ``dv fsi --initial-geometry``."""
+    import json
+
+    from mpi4py import MPI
+
+    from venosus.cli.dv_common import overrides
+    from venosus.errors import ConvergenceError
+    from venosus.threed import calibration as cal
+    from venosus.threed.unloaded import DesignPressures, unload as find
+    from venosus.units import MMHG
+
+    geometry(args)
+    grid_level(args)
+    if args.pressures_mmhg:
+        values = _pressure_list(args.pressures_mmhg, "--pressures-mmhg")
+        if len(values) != 3:
+            raise InputError(f"--pressures-mmhg {args.pressures_mmhg!r}: expected P_IUV,P_LPV,P_DV (three values)")
+        pressures = DesignPressures(*(v * MMHG for v in values))
+        source = "--pressures-mmhg"
+    else:
+        data = cal.load(args.ends or None)
+        pressures = DesignPressures.from_calibration(data)
+        source = f"the cycle-mean face pressures of the last run of {args.ends or 'the packaged calibration'}"
+    out = output_dir(args.out, files=("initial_geometry.json",))
+    comm = MPI.COMM_WORLD
+    say = (lambda m: print(m, flush=True)) if comm.rank == 0 else (lambda m: None)
+    say(f"design pressures ({source}): P_IUV {pressures.P_IUV / MMHG:.2f}, P_LPV {pressures.P_LPV / MMHG:.2f}, "
+        f"P_DV {pressures.P_DV / MMHG:.2f} mmHg")
+    check_number(args.dv_cells, "--dv-cells", lo=0.0, hi=12.0)
+    head = {"case": args.case, "grid": args.grid, "dv_cells_across": args.dv_cells,
+            "design_pressures_mmHg": {k: getattr(pressures, k) / MMHG for k in ("P_IUV", "P_LPV", "P_DV")},
+            "pressures_from": source}
+    try:
+        rep = find(comm, args.case, args.grid, pressures, overrides(args), log=say, dv_cells=args.dv_cells)
+    except ConvergenceError as err:  # a failed calibration keeps what it measured
+        if comm.rank == 0:
+            (out / "initial_geometry.json").write_text(json.dumps(
+                {**head, "converged": False, "error": str(err), "history": err.partial or []}, indent=2))
+        raise ConvergenceError(f"{err}; the iterations done are in {out / 'initial_geometry.json'} "
+                               f"(converged: false)") from None
+    record = {**head, "converged": rep.converged, "iterations": rep.iterations, "residual": rep.residual,
+              "set": {k: round(v, 4) for k, v in rep.D0_mm.items()}, "history": rep.history}
+    if comm.rank == 0:
+        (out / "initial_geometry.json").write_text(json.dumps(record, indent=2))
+    flags = " ".join(f"--set {k}={v:.4f}" for k, v in rep.D0_mm.items())
+    say(f"initial diameters after {rep.iterations} iterations (change {rep.residual:.1e}): {flags}; "
+        f"written to {out / 'initial_geometry.json'} (dv fsi --initial-geometry)")
+    return 0
+
+
+def initial_geometry(path: str, case: int) -> dict[str, float]:
+    """The ``set`` of a ``dv unload`` file for ``case`` (one-line InputError naming the file otherwise)."""
+    import json
+    from pathlib import Path
+
+    from venosus.threed.geometry import RANGES, parameter_problem
+
+    f = Path(path)
+    try:
+        data = json.loads(f.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(f"--initial-geometry {path}: cannot read it as JSON ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("set"), dict):
+        raise InputError(f"--initial-geometry {path}: expected the initial_geometry.json of 'dv unload' (a 'set' object)")
+    if data.get("case") != case:
+        raise InputError(f"--initial-geometry {path}: made for case {data.get('case')}, this run is case {case}")
+    if not data.get("converged"):
+        raise InputError(f"--initial-geometry {path}: its fixed point did not converge")
+    out = {}
+    for k, v in data["set"].items():
+        if k not in RANGES or parameter_problem(k, v):
+            raise InputError(f"--initial-geometry {path}: set.{k} = {v!r} is not a valid geometry parameter")
+        out[k] = float(v)
+    return out

@@ -64,6 +64,7 @@ class CFDConfig:
 
     case: int = 2
     grid: int = 1
+    dv_cells: float = 0.0        # cells across the local DV radius (mesh.dv_resolved; 0: Table 8.5's level as it is)
     cycles: int = 3
     t_ramp: float = 0.2          # s, initialisation phase (a choice; the thesis gives no length)
     dt: float = INPUTS.time_step_ms * MS  # s (Sec. 8.2.2)
@@ -88,6 +89,9 @@ class CFDConfig:
             raise InputError(f"max_steps must be >= {MIN_STEPS} (the summary's cubic splines need {MIN_STEPS} "
                              f"samples), got {self.max_steps}")
         choices.check(self.solver, self.scheme, self.convection)
+        from venosus.threed.mesh import dv_resolved
+
+        dv_resolved(self.grid, self.dv_cells)  # the grid and the DV cells checked at load time
 
 
 @dataclass
@@ -147,7 +151,7 @@ def _setup(comm, cfg: CFDConfig) -> _Model:
     from venosus.threed.post import Section, SectionSampler
 
     geom, calibration = mesh_mod.calibrated(comm, Bifurcation.from_case(cfg.case, **cfg.geometry))
-    data, facts = mesh_mod.bifurcation_mesh(comm, geom, cfg.grid)
+    data, facts = mesh_mod.bifurcation_mesh(comm, geom, mesh_mod.dv_resolved(cfg.grid, cfg.dv_cells))
     params = fluid.FluidParams(dt=cfg.dt, solver=cfg.solver, scheme=cfg.scheme, convection=cfg.convection)
     # backflow stabilisation on all three faces: on Gamma_IUV it acts on the inflow (w.n < 0) and
     # adds rho/2 (u.n)^2 there (a total-pressure-like inlet, ~0.05 mmHg at the IUV velocities);
@@ -263,7 +267,7 @@ def _summary(cfg: CFDConfig, model: _Model, hist: History, sched: _Schedule, tim
 
     geom = model.geom
     summary = report.summary(cfg.case, geom, hist.columns, sched.last_start, model.ecfg.period)
-    summary.update({"grid": cfg.grid, "cells": model.facts["cells"], "quality_min": model.facts["quality_min"],
+    summary.update({"grid": cfg.grid, "dv_cells_across": cfg.dv_cells, "cells": model.facts["cells"], "quality_min": model.facts["quality_min"],
                     "dofs": model.dofs, "cycles": cfg.cycles, "t_ramp_s": cfg.t_ramp,
                     "dt_s": cfg.dt, "solver": cfg.solver, "notch_radius_mm": geom.notch_radius,
                     "D_isthmus_mm": geom.isthmus_diameter, "isthmus_calibration": model.calibration,

@@ -113,7 +113,8 @@ class DVFSI:
         t0 = time.perf_counter()
         self.comm, self.cfg = comm, cfg
         self.geom, self.calibration = mesh_mod.calibrated(comm, Bifurcation.from_case(cfg.case, **cfg.geometry))
-        data, facts = mesh_mod.bifurcation_mesh(comm, self.geom, cfg.grid, wall=True)
+        data, facts = mesh_mod.bifurcation_mesh(comm, self.geom, mesh_mod.dv_resolved(cfg.grid, cfg.dv_cells),
+                                                wall=True)
         present = set().union(*comm.allgather(set(np.unique(data.cell_tags.values).tolist())))
         if mesh_mod.SOLID not in present:
             raise InputError(f"dv fsi: the mesh of case {cfg.case} grid {cfg.grid} has no wall cells (cell tag "

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from venosus.errors import ConvergenceError, InputError
+from venosus.errors import ComputationError, ConvergenceError, InputError, VenosusError
 from venosus.threed.geometry import Bifurcation
 from venosus.units import MM  # gmsh models are in mm, DOLFINx meshes in m
 
@@ -30,11 +30,13 @@ FLUID, SOLID = 1, 2
 
 @dataclass(frozen=True)
 class GridLevel:
-    """Size field in mm: h(d) = min(h_wall + growth * d, h_max), d = distance to the wall."""
+    """Size field in mm: h(d) = min(h_wall + growth * d, h_max), d = distance to the wall; with
+    ``dv_across`` > 0 also at most ``r(s) / dv_across`` in and around the DV (:func:`dv_resolved`)."""
 
     h_wall: float
     growth: float
     h_max: float
+    dv_across: float = 0.0
 
 
 #: one size profile scaled by a factor f per level (cells ~ f^-3); the profile gave 96 054 cells on
@@ -42,6 +44,43 @@ class GridLevel:
 _BASE = GridLevel(h_wall=0.21, growth=0.35, h_max=0.95)
 _FACTORS = {1: 3.30, 2: 1.50, 3: 0.884, 4: 0.669}
 LEVELS = {k: GridLevel(_BASE.h_wall * f, _BASE.growth * f, _BASE.h_max * f) for k, f in _FACTORS.items()}
+
+
+#: the most cells across the local DV radius a grid may ask for (a bound on the work, not a choice of model)
+MAX_DV_ACROSS = 12.0
+
+
+def dv_resolved(level: int | GridLevel, across: float) -> GridLevel:
+    """Grid ``level`` with the DV resolved: cells of at most ``r(s) / across`` (mm) where ``r(s)`` is the
+    local DV lumen radius (:meth:`Bifurcation.dv_radius`, the isthmus radius upstream of it), in the DV
+    lumen and wall from one isthmus diameter before the isthmus to the DV outlet. ``across`` 0: the level
+    as it is. Table 8.5's levels do not follow the vessel radius: grid 1 has about one P2 cell across
+    the isthmus radius, which forces a near-parabolic profile there (docs/threed.md)."""
+    from dataclasses import replace
+
+    if not (isinstance(across, (int, float)) and 0.0 <= across <= MAX_DV_ACROSS):
+        raise InputError(f"cells across the DV radius: {across!r}, expected 0 (off) ... {MAX_DV_ACROSS:g}")
+    return replace(grid_level(level), dv_across=float(across))
+
+
+def _dv_size_callback(geom: Bifurcation, lev: GridLevel):
+    """gmsh's size callback of :func:`dv_resolved` (lengths in mm)."""
+    d = np.asarray(geom.dv_direction, float)
+    r_isth = geom.isthmus_diameter / 2
+    s_lo, s_hi = geom.s_in - 2 * r_isth, geom.s_in + geom.L_DV
+    H = max(geom.wall_thickness()["DV_isthmus"], geom.wall_thickness()["DV_outlet"])
+
+    def size(dim, tag, x, y, z, lc):
+        p = np.array([x, y, z])
+        s = float(p @ d)
+        if s < s_lo or s > s_hi:
+            return lc
+        r = geom.dv_radius(s)
+        rho = float(np.linalg.norm(p - s * d))
+        if rho > r + H + r / lev.dv_across:
+            return lc
+        return min(lc, r / lev.dv_across)
+    return size
 
 
 def grid_level(level: int | GridLevel) -> GridLevel:
@@ -124,6 +163,8 @@ def build(geom: Bifurcation, level: int | GridLevel = 2, *, order: int = 2, wall
     gmsh.model.mesh.field.setNumber(f_thr, "DistMin", 0.0)
     gmsh.model.mesh.field.setNumber(f_thr, "DistMax", (lev.h_max - lev.h_wall) / lev.growth)
     gmsh.model.mesh.field.setAsBackgroundMesh(f_thr)
+    if lev.dv_across > 0:
+        gmsh.model.mesh.setSizeCallback(_dv_size_callback(geom, lev))
     for opt in ("MeshSizeExtendFromBoundary", "MeshSizeFromPoints", "MeshSizeFromCurvature"):
         gmsh.option.setNumber(f"Mesh.{opt}", 0)
     gmsh.option.setNumber("Mesh.Algorithm3D", 10)  # HXT: fast, parallel
@@ -265,8 +306,21 @@ def bifurcation_mesh(comm, geom: Bifurcation, level: int | GridLevel = 2, *, ord
 
     gmsh.initialize(interruptible=False)
     try:
-        facts = build(geom, level, order=order, wall=wall, solid_only=solid_only) if comm.rank == 0 else None
-        facts = comm.bcast(facts, root=0)
+        facts = None
+        if comm.rank == 0:
+            try:
+                facts = build(geom, level, order=order, wall=wall, solid_only=solid_only)
+            except VenosusError as err:
+                facts = err
+            except Exception as exc:  # gmsh raises plain Exceptions (e.g. "HXT 3D mesh failed")
+                what = "wall solid" if solid_only else "lumen and wall" if wall else "lumen"
+                facts = ComputationError(
+                    f"gmsh could not mesh the {what} of this geometry on grid {level} (D_IUV {geom.D_IUV:g}, "
+                    f"D_LPV {geom.D_LPV:g}, D_DVin {geom.D_DVin:g}, D_DVout {geom.D_DVout:g} mm, isthmus "
+                    f"{geom.isthmus_diameter:.3g} mm, notch {geom.notch_radius:g} mm): {exc}")
+        facts = comm.bcast(facts, root=0)  # every rank raises a failure of rank 0 (none waits for it)
+        if isinstance(facts, Exception):
+            raise facts
         return to_dolfinx(comm), facts
     finally:
         gmsh.finalize()

@@ -124,7 +124,7 @@ def tube_tables(geom: Bifurcation) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return {f: (P_TABLE_MMHG, wave_speed_table(f, geom.faces()[f][2] * MM)) for f in FACES}
 
 
-def run(comm, geom: Bifurcation, grid: int, pressures_mmHg, out, log=print) -> dict:
+def run(comm, geom: Bifurcation, grid: int, pressures_mmHg, out, log=print, dv_cells: float = 0.0) -> dict:
     """The static analysis into ``out`` (created if needed): ``wave_speed_<FACE>.csv`` per interface,
     ``zc.png`` (Fig. 8.5) and ``summary.json``; returns the summary. The isthmus is calibrated first
     unless ``geom`` sets ``D_isthmus`` (:func:`venosus.threed.mesh.calibrated`, as ``dv cfd`` does)."""
@@ -142,14 +142,16 @@ def run(comm, geom: Bifurcation, grid: int, pressures_mmHg, out, log=print) -> d
     geom, _ = calibrated(comm, geom)
     rho = INPUTS.density_kg_m3
     t0 = time.perf_counter()
-    wall, facts = bifurcation_wall(comm, geom, grid)
+    from venosus.threed.mesh import dv_resolved
+
+    wall, facts = bifurcation_wall(comm, geom, dv_resolved(grid, dv_cells))
     if comm.rank == 0:
         log(f"wall solid: {facts['cells']} cells ({facts['dv_cells']} DV), "
             f"{wall.W.dofmap.index_map.size_global} dofs ({time.perf_counter() - t0:.0f} s)")
     res = inflate(wall, p, log=log if comm.rank == 0 else None)
     tables = {f: WaveSpeedTable.from_areas(f, res["P_Pa"], res[f], rho) for f in FACES}
     reports = res["reports"]
-    summary = {"grid": grid, "cells": facts["cells"], "dv_cells": facts["dv_cells"],
+    summary = {"grid": grid, "dv_cells_across": dv_cells, "cells": facts["cells"], "dv_cells": facts["dv_cells"],
                "dofs": int(wall.W.dofmap.index_map.size_global), "pressures_mmHg": p.tolist(),
                "dL_mm": {e.name: e.dL / MM for e in wall.ends},
                "newton": {"converged": True, "load_steps": len(wall.reports),

@@ -57,6 +57,7 @@ SCRIPTS = {
     "wall/table71_b_and_pwv.py": None,
     "wall/identifiability_table61.py": None,
     "threed/cfd_tables.py": pytest.mark.slow,
+    "threed/fsi_table.py": None,
 }
 
 
@@ -180,3 +181,32 @@ def test_cfd_tables_set_a_case_without_cfd_row_beside_its_fsi_row():
     s = json.loads(stored.read_text())
     line = mod.cases_table({2: s})[2]
     assert line.startswith(f"| 2 | 1 | FSI | {s['h_DVin']:.3f} ({float(fsi2['h_DVin']):.2f}) |")
+
+
+def test_fsi_table_of_a_hand_made_summary(tmp_path):
+    """fsi_table.py sets an FSI summary beside the rigid run of its case and the thesis' FSI row (the
+    thesis column read here from the csv), with FSI - CFD worked out by hand; a summary without a
+    finished cycle is left out with a message."""
+    fsi2 = next(r for r in read_table("table_8_4_parametric_study.csv") if r["model"] == "FSI" and int(r["case"]) == 2)
+    keys = ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "PIV_DVout", "DPI_DVin", "DPI_DVout", "h_DVout", "h_LPV",
+            "h_IUV", "Vmax_DVin_cm_s")
+    fsi = {k: 0.5 for k in keys} | {"case": 2, "grid": 1, "status": "ok", "converged": True,
+                                     "mean_coupling_iterations": 4.5, "Q_IUV_vs_Q0_relative": 0.001,
+                                     "periodicity": {"max_abs_relative_change": 0.002},
+                                     "extra": {"mass_balance_rel": 1e-4}, "DPI_DVin": 0.05, "DPI_DVout": 0.06}
+    cfd = {k: 0.4 for k in keys}
+    (tmp_path / "fsi").mkdir()
+    (tmp_path / "fsi" / "summary.json").write_text(json.dumps(fsi))
+    (tmp_path / "cut").mkdir()
+    (tmp_path / "cut" / "summary.json").write_text(json.dumps({"status": "failed", "steps": 12}))
+    (tmp_path / "cfd").mkdir()
+    (tmp_path / "cfd" / "case2_grid1_notch0.3_cycles3.json").write_text(json.dumps(cfd))
+    proc = run_script("threed/fsi_table.py", str(tmp_path / "fsi"), str(tmp_path / "cut"), "--cfd",
+                      str(tmp_path / "cfd"), cwd=tmp_path, timeout=60)
+    assert "cut/summary.json: not a finished cycle (status failed, 12 steps); left out" in proc.stderr
+    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith("| 2 | 1 |"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[2] == f"0.500 / 0.400 ({float(fsi2['h_DVin']):.2f})"
+    assert cells[3] == f"0.500 / 0.400 ({float(fsi2['Qsplit_DV_IUV']):.2f})"
+    assert cells[6] == f"0.050 / 0.400 ({float(fsi2['DPI_DVin']):.2f})"
+    assert "case 2: h_DVin +0.100" in proc.stdout  # 0.5 - 0.4

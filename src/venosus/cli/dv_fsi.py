@@ -23,6 +23,7 @@ from dataclasses import asdict
 from venosus.cli import dv_flow
 from venosus.cli.dv_common import int_in
 from venosus.cli.fsi import COUPLINGS, REUSE_DEFAULT, algorithm, coupling_flags
+from venosus.errors import InputError
 from venosus.io.schema import check_number
 
 #: the coupling's relative tolerance by default (the tube benchmark's), its absolute floor (m) and cap
@@ -46,6 +47,9 @@ def register(dv) -> None:
                    help=f"coupling iterations per step before the run fails, 1-1000 (default: {MAX_ITERATIONS_DEFAULT})")
     f.add_argument("--rho-inf", type=float, default=None, metavar="R",
                    help="the wall's generalised-alpha spectral radius, 0-1 (default: 0.9)")
+    f.add_argument("--start", choices=("ramp", "steady"), default="ramp",
+                   help="ramp: from rest through the --ramp initialisation; steady: the wall inflated to the "
+                        "calibrated ends' cycle-mean state and the ends started in it, no ramp (default: ramp)")
     f.add_argument("--initial-geometry", metavar="FILE", default="",
                    help="the initial diameters of 'dv unload' (initial_geometry.json); --set items win over them "
                         "(default: Table 8.4's diameters as the initial geometry)")
@@ -84,6 +88,16 @@ def cmd_fsi(args) -> int:
 
         cfg = replace(cfg, geometry={**initial_geometry(args.initial_geometry, args.case), **cfg.geometry})
     s = check(args)
+    steady = None
+    if args.start == "steady":
+        if not ends_cal:
+            raise InputError("--start steady: needs calibrated ends (their cycle-mean state); drop --uncalibrated "
+                             "and --wave-speed*, or give --ends FILE")
+        from dataclasses import replace
+
+        steady = dict(ends_cal["runs"][-1]["means"])
+        cfg = replace(cfg, t_ramp=0.0)
+    s["start"] = args.start
     comm = MPI.COMM_WORLD
     settings = {**{k: v for k, v in asdict(cfg).items() if k not in ("max_steps", "cycles")}, **s}
     if args.resume and not checkpoint.path(pathlib.Path(args.out), comm).is_file():
@@ -93,7 +107,7 @@ def cmd_fsi(args) -> int:
     say(f"lumped ends: {dv_flow.dv_calibrate.describe(ends_cal)}")
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)
     model = DVFSI(comm, cfg, algorithm(s), Linear(), Convergence(criterion, max_iterations=s["max_iterations"]),
-                  rho_inf=s["rho_inf"], log=say)
+                  rho_inf=s["rho_inf"], log=say, steady_start=steady)
     res = dv_fsi_run.run(model, cfg, pathlib.Path(out), checkpoint_every=s["checkpoint_every"],
                          resume=args.resume, settings=settings, log=say)
     if "h_DVin" in res:

@@ -17,8 +17,11 @@ the FSI rows of Table 8.4, the coupling of the Appendix / Fig. 8.6).
   Table 8.2 materials, mixed u-p incompressible, the Sec. 8.2.2 end constraints) stretched by its end
   displacements ``Delta L`` at zero pressure, then made dynamic (:class:`DynamicWall`, 1200 kg/m^3,
   generalised-alpha, modified Newton with a lagged Jacobian); the fluid mesh starts at the stretched
-  wall (:meth:`MeshMotion.place`). The pre-stress by the lumen pressure comes from the initialisation
-  ramp of the flow itself (the pressures rise from zero over ``t_ramp``, the wall with them);
+  wall (:meth:`MeshMotion.place`). Two starts: from rest, the pre-stress by the lumen pressure coming
+  from the initialisation ramp of the flow itself (the pressures rise from zero over ``t_ramp``, the
+  wall with them), or ``steady_start`` (the cycle means of a calibration run: face pressures and
+  flows): the wall inflated statically to that state's IUV pressure, the lumped ends started in it,
+  no ramp (the compliant lumen takes seconds to fill from rest through the ends: docs/coupling.md);
 * the interface node maps (checked conforming) and the :class:`~venosus.coupling.coupled.CoupledSolver`.
 
 Measurements on the moving mesh:
@@ -93,7 +96,8 @@ class DVFSI:
     ``rho_inf``. Attributes: ``geom, calibration, facts, ns, motion, wall, ends, samplers, diameters,
     fluid, solid, coupled, nodes_u, nodes_p, t_setup`` and :attr:`dofs`."""
 
-    def __init__(self, comm, cfg, algorithm, predictor, convergence, *, rho_inf: float = RHO_INF, log=None):
+    def __init__(self, comm, cfg, algorithm, predictor, convergence, *, rho_inf: float = RHO_INF, log=None,
+                 steady_start: dict | None = None):
         from venosus.coupling import CoupledSolver
         from venosus.thesis import case_inputs
         from venosus.threed import ends as ends_mod
@@ -128,6 +132,11 @@ class DVFSI:
         static, counts = wall_solid(self.geom, sm, sf, WALL)
         say(f"wall: {counts['cells']} cells ({counts['dv_cells']} DV); stretching the ends by Delta L")
         static.stretch()
+        if steady_start is not None:
+            if cfg.t_ramp != 0:
+                raise InputError(f"dv fsi: a steady start runs without a ramp (t_ramp 0), not {cfg.t_ramp} s")
+            say(f"wall: inflating to {steady_start['P_IUV'] / 133.322:.2f} mmHg (the steady start)")
+            static.load(float(steady_start["P_IUV"]))
         self.wall = DynamicWall(static, rho_inf=rho_inf, jacobian="lagged")
         self.facts = dict(facts, solid_cells=counts["cells"], solid_dv_cells=counts["dv_cells"])
         faces = self.geom.faces()
@@ -137,6 +146,8 @@ class DVFSI:
             wave_speed_table=cfg.wave_speed_table, Rc_HeR_mmHg_s_ml=cfg.Rc_HeR_mmHg_s_ml, rho=params.rho,
             ivc_waveform=cfg.ivc_waveform, A_wave_extra_mmHg=cfg.A_wave_extra_mmHg)
         self.ends = ends_mod.bifurcation_ends(self.ecfg, radii, {k: ns.area(k) for k in FACES})
+        if steady_start is not None:
+            ends_mod.start_steady(self.ends, steady_start)
         self.samplers = {name: SectionSampler(fm, Section(c * MM, nrm, r * MM), n=cfg.section_points)
                          for name, (c, nrm, r) in self.geom.sections().items()}
         wf, si = ff.find(WALL), sf.find(WALL)

@@ -225,6 +225,21 @@ def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str
     return ends
 
 
+def start_steady(ends: dict[str, LumpedEnd], means: dict[str, float]) -> None:
+    """Start every block in a steady state instead of at rest: the face pressures ``P_<face>`` (Pa) and
+    flows ``Q_<face>`` (m^3/s, each in its block's direction: into the domain at Gamma_IUV, out of it at
+    Gamma_DV and Gamma_LPV) of ``means`` (a calibration run's cycle means), the UV compartment's inflow
+    at Q0 and the Windkessels' reservoirs at their values at t = 0 (the start of a compliant model that
+    is already pressurised, :mod:`venosus.threed.dv_fsi`; with ``t_ramp`` 0)."""
+    for k, e in ends.items():
+        P, Q = float(means[f"P_{k}"]), float(means[f"Q_{k}"])
+        if isinstance(e.state, lumped.UVCompartmentState):
+            e.state = dataclasses.replace(e.state, p=P, q=Q, q0=e.forcing(0.0) if e.forcing else e.block.Q0)
+        else:
+            p_out = e.forcing(0.0) if e.forcing else e.state.p_out
+            e.state = dataclasses.replace(e.state, p=P, q=Q, p_out=p_out)
+
+
 def release(ends: dict[str, LumpedEnd]) -> None:
     """End of the initialisation: switch every block to its Table 8.3 compliance."""
     for e in ends.values():

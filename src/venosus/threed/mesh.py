@@ -314,8 +314,12 @@ def bifurcation_mesh(comm, geom: Bifurcation, level: int | GridLevel = 2, *, ord
                 facts = err
             except Exception as exc:  # gmsh raises plain Exceptions (e.g. "HXT 3D mesh failed")
                 what = "wall solid" if solid_only else "lumen and wall" if wall else "lumen"
+                lev = grid_level(level)
+                grid = (f"grid {level}" if not isinstance(level, GridLevel) else
+                        f"a grid of {lev.h_wall:g} mm at the wall" + (f", {lev.dv_across:g} cells across the DV radius"
+                                                                      if lev.dv_across else ""))
                 facts = ComputationError(
-                    f"gmsh could not mesh the {what} of this geometry on grid {level} (D_IUV {geom.D_IUV:g}, "
+                    f"gmsh could not mesh the {what} of this geometry on {grid} (D_IUV {geom.D_IUV:g}, "
                     f"D_LPV {geom.D_LPV:g}, D_DVin {geom.D_DVin:g}, D_DVout {geom.D_DVout:g} mm, isthmus "
                     f"{geom.isthmus_diameter:.3g} mm, notch {geom.notch_radius:g} mm): {exc}")
         facts = comm.bcast(facts, root=0)  # every rank raises a failure of rank 0 (none waits for it)

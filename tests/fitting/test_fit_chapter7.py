@@ -45,7 +45,7 @@ def test_jacobian_matches_finite_differences(table71):
         assert np.allclose(J[:, k], fd, rtol=1e-4, atol=1e-6 * np.max(np.abs(J[:, k])))
 
 
-@pytest.mark.parametrize("spec", ["1", "3", "8"])
+@pytest.mark.parametrize("spec", ["1", "3", pytest.param("8", marks=pytest.mark.slow)])
 def test_round_trip_table_7_1_specimen(table71, spec):
     m, g, lz, A0, d = table71_case(_row(table71, spec), seed=int(spec))
     fit = fit_direct(d, lz, A0=A0, n_starts=3)

@@ -46,8 +46,8 @@ def radii(name, lambda_z, layers=1, config=None):
     return np.asarray(got), np.asarray(area), np.asarray(exact), wall
 
 
-@pytest.mark.parametrize("name, lambda_z", [("DV", 1.1), ("LPV", 1.0),
-                                             pytest.param("DV", 1.0, marks=pytest.mark.slow),
+@pytest.mark.parametrize("name, lambda_z", [("DV", 1.0), ("LPV", 1.0),
+                                             pytest.param("DV", 1.1, marks=pytest.mark.slow),
                                              pytest.param("LPV", 1.1, marks=pytest.mark.slow)])
 def test_tube_pressure_radius_matches_the_thick_walled_tube(name, lambda_z):
     got, area, exact, wall = radii(name, lambda_z)

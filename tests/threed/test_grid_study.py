@@ -24,8 +24,19 @@ def test_a_power_law_gives_its_order_and_limit(p, r21, r32):
 
 def test_oscillating_and_equal_values():
     g = gci(0.70, 0.68, 0.71, 1.5, 1.5)
-    assert not g.monotonic and math.isfinite(g.p)
+    assert not g.monotonic and g.kind == "oscillatory" and math.isfinite(g.p)
     with pytest.raises(InputError, match="same value"):
         gci(0.7, 0.7, 0.6, 1.5, 1.5)
     with pytest.raises(InputError, match="exceed 1"):
         gci(0.7, 0.6, 0.5, 1.0, 1.5)
+
+
+def test_a_diverging_triple_is_flagged_even_with_a_finite_order():
+    # h_IUV of the stored grids 3 / 2 / 1 (fine ... coarse): the fine pair differs ten times more than
+    # the coarse pair, R = e21 / e32 = (0.5039 - 0.5273) / (0.5016 - 0.5039) = 10.2 > 1
+    g = gci(0.5273, 0.5039, 0.5016, 1.26, 1.31)
+    assert g.ratio == pytest.approx((0.5039 - 0.5273) / (0.5016 - 0.5039), rel=1e-12)
+    assert g.kind == "divergent" and not g.monotonic
+    # and a converging triple of the same values in the other order is monotonic, R = 0.098
+    g = gci(0.5016, 0.5039, 0.5273, 1.26, 1.31)
+    assert g.kind == "monotonic" and g.ratio == pytest.approx(0.0023 / 0.0234, rel=1e-9)

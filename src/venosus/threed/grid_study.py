@@ -9,8 +9,12 @@ does not contract for ratios as unequal as 1.25 and 1.8)
     p = | ln|e32 / e21| + q(p) | / ln r21,      q(p) = ln((r21^p - s) / (r32^p - s)),
 
 the extrapolated value is ``f_ext = (r21^p f1 - f2) / (r21^p - 1)`` and the fine-grid index
-``GCI21 = 1.25 |(f1 - f2) / f1| / (r21^p - 1)``. Oscillatory convergence (``s < 0``) is reported as such
-(the index then bounds nothing); equal values (``e21 = 0`` or ``e32 = 0``) give no order.
+``GCI21 = 1.25 |(f1 - f2) / f1| / (r21^p - 1)``. The convergence ratio ``R = e21 / e32`` classifies the
+triple (Stern et al., J. Fluids Eng. 123 (2001) 793): ``0 < R < 1`` monotonic convergence, ``R < 0``
+oscillatory, ``R >= 1`` monotonic divergence (the fine pair differs more than the coarse pair). Only the
+first is a grid-convergence result; the other two are reported as such (the order and the index then bound
+nothing: with unequal ratios a diverging triple can still give a finite, even large, ``p``). Equal values
+(``e21 = 0`` or ``e32 = 0``) give no order.
 """
 
 from __future__ import annotations
@@ -28,14 +32,25 @@ P_RANGE = (0.01, 20.0)
 
 @dataclass(frozen=True)
 class GridConvergence:
-    """Apparent order, extrapolated value, fine-grid index (relative), and whether the three values
-    converge monotonically; with the fixed point's iterations."""
+    """Apparent order, extrapolated value, fine-grid index (relative), the convergence ratio
+    ``R = e21 / e32`` and its class (``kind``: ``"monotonic"``, ``"oscillatory"`` or ``"divergent"``);
+    with the root finder's iterations."""
 
     p: float
     f_extrapolated: float
     gci_fine: float
-    monotonic: bool
+    ratio: float
     iterations: int
+
+    @property
+    def kind(self) -> str:
+        """``"monotonic"`` (``0 < R < 1``), ``"oscillatory"`` (``R < 0``) or ``"divergent"`` (``R >= 1``)."""
+        return "oscillatory" if self.ratio < 0 else ("monotonic" if self.ratio < 1 else "divergent")
+
+    @property
+    def monotonic(self) -> bool:
+        """Whether the triple converges monotonically (the only class whose index bounds the error)."""
+        return self.kind == "monotonic"
 
 
 def gci(f1: float, f2: float, f3: float, r21: float, r32: float, tol: float = 1e-10,
@@ -66,4 +81,4 @@ def gci(f1: float, f2: float, f3: float, r21: float, r32: float, tol: float = 1e
         raise ConvergenceError(f"grid study: the apparent order did not converge ({info.flag})",
                                iterations=info.iterations, residual=abs(g(p)))
     f_ext = (r21 ** p * f1 - f2) / (r21 ** p - 1)
-    return GridConvergence(p, f_ext, SAFETY * abs((f1 - f2) / f1) / (r21 ** p - 1), s > 0, info.iterations)
+    return GridConvergence(p, f_ext, SAFETY * abs((f1 - f2) / f1) / (r21 ** p - 1), e21 / e32, info.iterations)

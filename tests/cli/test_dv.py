@@ -195,7 +195,7 @@ def test_calibrate_from_a_run_of_another_case_is_refused(tmp_path, capsys, no_me
 
 
 @pytest.mark.parametrize("argv, needle", [
-    (["--cycles", "0"], "--cycles 0"), (["--steps", "3"], "--steps 3"), (["--tolerance", "1"], "--tolerance"),
+    (["--cycles", "0"], "--cycles 0"), (["--steps", "0"], "--steps 0"), (["--tolerance", "1"], "--tolerance"),
     (["--max-iterations", "0"], "--max-iterations 0"), (["--rho-inf", "1.5"], "--rho-inf"),
     (["--coupling", "aitken", "--reuse", "4"], "--reuse 4"), (["--checkpoint-every", "-2"], "--checkpoint-every -2"),
     (["--case", "12"], "case"), (["--ends", "nope.json"], "nope.json"),

@@ -2,6 +2,7 @@
 summary.json as a full run (marked truncated), and its ``timing`` splits a step and reports memory."""
 
 import json
+import pathlib
 
 import pytest
 
@@ -50,7 +51,10 @@ def test_timing_splits_a_step_and_reports_peak_memory(three_steps):
 def test_bad_config_values_are_refused():
     with pytest.raises(InputError, match="solver 'projection'"):
         cfd.CFDConfig(solver="projection")
+    with pytest.raises(InputError, match="max_steps must be >= 1"):
+        cfd.CFDConfig(max_steps=0)
+    # a CFD run's summary splines the last steps: fewer than 4 are refused before any meshing
     with pytest.raises(InputError, match="max_steps must be >= 4"):
-        cfd.CFDConfig(max_steps=3)
+        cfd.run(MPI.COMM_WORLD, cfd.CFDConfig(max_steps=3), pathlib.Path("never-written"))
     with pytest.raises(InputError, match="convection 'newton'"):
         cfd.CFDConfig(convection="newton")

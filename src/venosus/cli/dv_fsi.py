@@ -76,11 +76,10 @@ def cmd_fsi(args) -> int:
     from venosus.coupling import AbsoluteNorm, Convergence, Linear, RelativeNorm
     from venosus.io import checkpoint
     from venosus.io.outputs import output_dir
-    from venosus.threed.cfd import MIN_STEPS
     from venosus.threed.dv_fsi import DVFSI
     from venosus.threed import dv_fsi_run
 
-    cfg, ends_cal = dv_flow.flow_config(args, MIN_STEPS)
+    cfg, ends_cal = dv_flow.flow_config(args, 1)  # a truncated FSI summary holds counts, no splined columns
     if args.initial_geometry:
         from dataclasses import replace
 

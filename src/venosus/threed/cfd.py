@@ -85,9 +85,8 @@ class CFDConfig:
     def __post_init__(self):
         if self.cycles < 1:
             raise InputError(f"cycles must be >= 1, got {self.cycles}")
-        if self.max_steps is not None and self.max_steps < MIN_STEPS:
-            raise InputError(f"max_steps must be >= {MIN_STEPS} (the summary's cubic splines need {MIN_STEPS} "
-                             f"samples), got {self.max_steps}")
+        if self.max_steps is not None and self.max_steps < 1:
+            raise InputError(f"max_steps must be >= 1, got {self.max_steps}")
         choices.check(self.solver, self.scheme, self.convection)
         from venosus.threed.mesh import dv_resolved
 
@@ -297,6 +296,9 @@ def run(comm, cfg: CFDConfig, out: pathlib.Path, log=print) -> dict:
     from venosus.threed import ends as ends_mod
     from venosus.threed import report
 
+    if cfg.max_steps is not None and cfg.max_steps < MIN_STEPS:  # dv fsi's truncated summary needs none
+        raise InputError(f"max_steps must be >= {MIN_STEPS} (the summary's cubic splines need {MIN_STEPS} "
+                         f"samples), got {cfg.max_steps}")
     t_wall0 = time.perf_counter()
     model = _setup(comm, cfg)
     sched = _schedule(cfg, model.ecfg.period)

@@ -4,7 +4,9 @@ the DV-resolved grid family with its grid-convergence index.
 
 Every run is ``mpirun -n RANKS venosus dv cfd --case N --grid G --cycles K --set notch_radius=R``
 into ``OUT/case{N}_grid{G}_notch{R}_cycles{K}/`` (``..._notch{R}_dv{D}_cycles{K}/`` with ``--dv-cells D``); a run whose ``summary.json`` exists is not
-repeated, so the script can be stopped and restarted. Tables go to stdout and ``OUT/tables.md``.
+repeated, so the script can be stopped and restarted; a run of fewer cycles than a finished one of
+the same configuration in OUT is cut from it (:func:`first_cycles`: the same steps) instead of run.
+Tables go to stdout and ``OUT/tables.md``.
 
     .venv/bin/python examples/threed/cfd_tables.py --out cfd_runs --only cases notch grids
 
@@ -37,9 +39,14 @@ TABLE_8_5 = {1: (4392, 0.663, 0.743, 0.375, 0.537), 2: (28304, 0.644, 0.701, 0.3
 
 
 def run(out: pathlib.Path, case: int, grid: int, notch: float, cycles: int, ranks: int, dv: int = 0) -> dict | None:
-    d = out / (f"case{case}_grid{grid}_notch{notch:g}" + (f"_dv{dv}" if dv else "") + f"_cycles{cycles}")
+    stem = f"case{case}_grid{grid}_notch{notch:g}" + (f"_dv{dv}" if dv else "")
+    d = out / f"{stem}_cycles{cycles}"
     if (d / "summary.json").exists():
         return json.loads((d / "summary.json").read_text())
+    for k in range(cycles + 1, 11):  # a longer run of the same configuration holds this one
+        if (s := first_cycles(out / f"{stem}_cycles{k}", cycles, d)) is not None:
+            print(f"{d.name}: the first {cycles} cycle(s) of {stem}_cycles{k}", flush=True)
+            return s
     cmd = [str(BIN / "mpirun"), "-n", str(ranks), str(BIN / "venosus"), "dv", "cfd", "--case", str(case),
            "--grid", str(grid), "--cycles", str(cycles), "--fields-every", "0",
            "--set", f"notch_radius={notch:g}", "--out", str(d)] + (["--dv-cells", str(dv)] if dv else [])
@@ -53,6 +60,41 @@ def run(out: pathlib.Path, case: int, grid: int, notch: float, cycles: int, rank
         return None
     print(f"  done in {time.perf_counter() - t0:.0f} s", flush=True)
     return json.loads((d / "summary.json").read_text())
+
+
+def first_cycles(longer: pathlib.Path, cycles: int, d: pathlib.Path) -> dict | None:
+    """The summary of a ``cycles``-cycle run cut from the finished longer run ``longer`` of the same
+    configuration (None if there is none): its first ``n_ramp + cycles n_cycle`` steps are exactly those
+    of the shorter run (the schedule differs only in where it stops), so their history reduced by
+    :func:`venosus.threed.report.summary` is the shorter run's summary; ``cut_from`` names the source,
+    the skew (of the last cycle's stored profiles) is left out, the facts and timing are the source's."""
+    import csv
+
+    import numpy as np
+
+    from venosus.threed import report
+
+    if not ((longer / "summary.json").exists() and (longer / "history.csv").exists()):
+        return None
+    src = json.loads((longer / "summary.json").read_text())
+    n_ramp = int(round(src["t_ramp_s"] / src["dt_s"]))
+    n_cycle = int(round(src["extra"]["period_s"] / src["dt_s"]))
+    with open(longer / "history.csv") as fh:
+        rows = list(csv.DictReader(fh))[:n_ramp + cycles * n_cycle]
+    hist = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    geom = argparse.Namespace(**{k: src[f"{k}_mm"] for k in ("D_LPV", "D_DVin", "D_DVout", "D_IUV")})
+    last_start = n_ramp + (cycles - 1) * n_cycle
+    s = report.summary(src["case"], geom, hist, last_start, src["extra"]["period_s"])
+    q0 = src["Q_IUV_mean_ml_min"] / (1 + src["Q_IUV_vs_Q0_relative"])  # the source's Q0
+    conv = report.convergence(hist, last_start, n_cycle, cycles, q0)
+    facts = {k: src[k] for k in ("grid", "dv_cells_across", "cells", "quality_min", "dofs", "t_ramp_s", "dt_s",
+                                 "solver", "notch_radius_mm", "D_isthmus_mm", "isthmus_calibration", "timing")}
+    s = {**s, **facts, **conv, "cycles": cycles, "skew_toward_LPV": None, "truncated": False,
+         "config": {**src["config"], "cycles": cycles}, "cut_from": longer.name}
+    s["extra"]["D_DVin_sections_mm"] = src["extra"]["D_DVin_sections_mm"]
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "summary.json").write_text(json.dumps(s, indent=1))
+    return s
 
 
 def _f(x, fmt="{:.3f}"):
@@ -159,7 +201,7 @@ def main(argv=None) -> int:
     ap.add_argument("--fine-cycles", type=int, default=1, help="cycles on grids above 2")
     ap.add_argument("--ranks", type=int, default=2)
     ap.add_argument("--dv-cells", type=int, default=0, help="the cases and notch sets on this DV-resolved grid")
-    ap.add_argument("--dv-family", type=int, nargs="+", default=[0, 2, 3, 4, 6],
+    ap.add_argument("--dv-family", type=int, nargs="+", default=[0, 2, 3, 4, 6, 8],
                     help="cells across the DV radius of the dvgrids set (0: the grid level)")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)

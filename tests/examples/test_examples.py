@@ -210,3 +210,29 @@ def test_fsi_table_of_a_hand_made_summary(tmp_path):
     assert cells[3] == f"0.500 / 0.400 ({float(fsi2['Qsplit_DV_IUV']):.2f})"
     assert cells[6] == f"0.050 / 0.400 ({float(fsi2['DPI_DVin']):.2f})"
     assert "case 2: h_DVin +0.100" in proc.stdout  # 0.5 - 0.4
+
+
+def test_cfd_tables_cuts_a_shorter_run_from_a_longer_one(tmp_path):
+    """A 1-cycle run is the first 126 steps of a 3-cycle run (the schedule differs only in where it
+    stops), so cfd_tables.first_cycles builds its summary from the longer run's history. Checked
+    against an independent reduction: cut to all 3 cycles, it gives back the stored run's own summary
+    (written by dv cfd from its in-memory history) to the csv's precision; cut to 1 cycle it is a
+    1-cycle summary (no periodicity, the source named) whose window is the first cycle."""
+    src = STORED_CFD / "dv_resolved" / "case2_grid1_notch0.3_dv2_cycles3"
+    if not (src / "history.csv").exists():
+        pytest.skip(f"{src} not stored")
+    spec = importlib.util.spec_from_file_location("cfd_tables", EXAMPLES / "threed" / "cfd_tables.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    full = json.loads((src / "summary.json").read_text())
+    s3 = mod.first_cycles(src, 3, tmp_path / "three")
+    for k in ("h_DVin", "h_DVout", "h_LPV", "h_IUV", "Qsplit_DV_IUV", "PIV_DVin", "PIV_DVout", "Vmax_DVin_cm_s"):
+        assert s3[k] == pytest.approx(full[k], rel=1e-8), k
+    assert s3["periodicity"]["max_abs_relative_change"] == pytest.approx(
+        full["periodicity"]["max_abs_relative_change"], rel=1e-6)
+    shutil.copytree(src, tmp_path / src.name)
+    s1 = mod.run(tmp_path, 2, 1, 0.3, 1, 1, dv=2)  # found in the longer run: nothing is started
+    assert s1["cycles"] == 1 and s1["periodicity"] is None and s1["cut_from"] == src.name
+    t_ramp, period = full["t_ramp_s"], full["extra"]["period_s"]
+    assert s1["extra"]["window_s"] == pytest.approx([t_ramp, t_ramp + period], abs=1e-9)
+    assert json.loads((tmp_path / "case2_grid1_notch0.3_dv2_cycles1" / "summary.json").read_text())["cycles"] == 1

@@ -61,9 +61,15 @@ def test_dpi_of_a_sinusoidal_diameter_is_eq_8_9():
 @pytest.mark.slow
 def test_the_bifurcation_restarts_4_steps_equal_2_plus_2(tmp_path):
     """``venosus dv fsi`` on case 2, grid 1: 4 steps in one run, and 2 steps, then ``--resume`` to 4 from
-    the checkpoint, give the same history (to 1e-8 relative: the lagged LU's refactorisations follow
-    the GMRES counts, a run is not bit-reproducible); the coupling converged in every step, and the
-    summary of a truncated run holds the counts but no Table 8.4 columns. About 5 minutes."""
+    the checkpoint, give the same history. Not bit for bit: the resumed run starts a fresh LU where the
+    uninterrupted one reuses its lagged factorisation, so their GMRES solves differ at their own
+    tolerance (1e-8), the flow's Newton iterations stop at slightly different points (tolerance 1e-5)
+    and the coupling at a relative residual of 1e-3. So the two histories must agree to the coupling
+    tolerance times each column's change per step (measured at steps 3-4: Q_IUV, P_IUV and Vmax on
+    DVin_0 differ by 2e-7, 1e-5 and 6e-5 of it), and their coupling iterations per step by at most one; a state
+    missing from the checkpoint shows at the size of a step's change itself (Q_IUV grows 50-300 % per
+    step here). The coupling converged in every step, and the summary of a truncated run holds the counts
+    but no Table 8.4 columns. About 5 minutes (8 with another job)."""
     import csv
 
     from venosus.cli import main
@@ -82,10 +88,13 @@ def test_the_bifurcation_restarts_4_steps_equal_2_plus_2(tmp_path):
     assert len(a) == len(b) == 4
     for key in ("Q_IUV_ml_min", "P_IUV_mmHg", "Q_DV_ml_min", "D_DVin_0_mm", "D_DVout_mm", "DVin_0_Vmax"):
         x, y = (np.array([float(r[key]) for r in rows_]) for rows_ in (a, b))
-        assert np.allclose(x, y, rtol=1e-8, atol=1e-12 * np.abs(x).max()), key
+        per_step = np.abs(np.diff(x)).max()  # the column's largest change from one step to the next
+        assert np.abs(x - y).max() <= 1e-3 * per_step, (key, np.abs(x - y).max() / per_step)
     import json
 
     s = json.loads((tmp_path / "b" / "summary.json").read_text())
+    s_a = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert all(abs(i - j) <= 1 for i, j in zip(s["coupling_iterations_per_step"], s_a["coupling_iterations_per_step"]))
     assert s["status"] == "ok" and s["steps"] == 4 and s["truncated"] and "h_DVin" not in s
     assert all(1 <= n <= 50 for n in s["coupling_iterations_per_step"])
 

@@ -236,3 +236,26 @@ def test_cfd_tables_cuts_a_shorter_run_from_a_longer_one(tmp_path):
     t_ramp, period = full["t_ramp_s"], full["extra"]["period_s"]
     assert s1["extra"]["window_s"] == pytest.approx([t_ramp, t_ramp + period], abs=1e-9)
     assert json.loads((tmp_path / "case2_grid1_notch0.3_dv2_cycles1" / "summary.json").read_text())["cycles"] == 1
+
+
+def test_the_stored_dv_resolved_family(tmp_path):
+    """The DV-resolved family of case 2 (benchmarks/results/cfd/dv_resolved/, one cycle; the 3-cycle runs
+    cut to their first): cfd_tables rebuilds its stored tables.md without running anything, and the
+    acceptance of the fidelity issue holds on it: at least 8 P2 cells across the isthmus radius on the
+    finest grid, and h_DVin converging monotonically with a fine-grid index below 3 % (recomputed here
+    from the summaries with the refinement ratios of the DV cell sizes, r = N_fine / N_coarse)."""
+    src = STORED_CFD / "dv_resolved"
+    if not (src / "tables.md").exists():
+        pytest.skip(f"no stored DV-resolved runs in {src}")
+    out = tmp_path / "dv"
+    shutil.copytree(src, out)
+    proc = run_script("threed/cfd_tables.py", "--out", str(out), "--only", "dvgrids", "--cycles", "1",
+                      cwd=tmp_path, timeout=120)
+    assert "running" not in proc.stdout
+    assert (out / "tables.md").read_text() == (src / "tables.md").read_text()
+    from venosus.threed.grid_study import gci
+
+    runs = {n: json.loads((out / f"case2_grid1_notch0.3_dv{n}_cycles1" / "summary.json").read_text()) for n in (4, 6, 8)}
+    assert runs[8]["dv_cells_across"] == 8 and all(s["cycles"] == 1 for s in runs.values())
+    g = gci(runs[8]["h_DVin"], runs[6]["h_DVin"], runs[4]["h_DVin"], 8 / 6, 6 / 4)
+    assert g.kind == "monotonic" and g.gci_fine < 0.03

@@ -239,8 +239,9 @@ def test_cfd_tables_cuts_a_shorter_run_from_a_longer_one(tmp_path):
 
 
 def test_the_stored_dv_resolved_family(tmp_path):
-    """The DV-resolved family of case 2 (benchmarks/results/cfd/dv_resolved/, one cycle; the 3-cycle runs
-    cut to their first): cfd_tables rebuilds its stored tables.md without running anything, and the
+    """The DV-resolved family of case 2 and cases 1-9 on 4 cells across the DV radius
+    (benchmarks/results/cfd/dv_resolved/, one cycle; longer runs cut to their first): cfd_tables
+    rebuilds its stored tables.md without running anything, the thesis column is Table 8.4's, and the
     acceptance of the fidelity issue holds on it: at least 8 P2 cells across the isthmus radius on the
     finest grid, and h_DVin converging monotonically with a fine-grid index below 3 % (recomputed here
     from the summaries with the refinement ratios of the DV cell sizes, r = N_fine / N_coarse)."""
@@ -249,10 +250,20 @@ def test_the_stored_dv_resolved_family(tmp_path):
         pytest.skip(f"no stored DV-resolved runs in {src}")
     out = tmp_path / "dv"
     shutil.copytree(src, out)
-    proc = run_script("threed/cfd_tables.py", "--out", str(out), "--only", "dvgrids", "--cycles", "1",
-                      cwd=tmp_path, timeout=120)
+    proc = run_script("threed/cfd_tables.py", "--out", str(out), "--only", "cases", "dvgrids", "--cases",
+                      *"123456789", "--dv-cells", "4", "--cycles", "1", cwd=tmp_path, timeout=120)
     assert "running" not in proc.stdout
-    assert (out / "tables.md").read_text() == (src / "tables.md").read_text()
+    text = (out / "tables.md").read_text()
+    assert text == (src / "tables.md").read_text()
+    # the nine cases, each beside Table 8.4's CFD row (cases 1, 6, 9) or FSI row, read here from the csv
+    table = {(int(r["case"]), r["model"]): r for r in read_table("table_8_4_parametric_study.csv")}
+    lines = [ln for ln in text.split("## Cases")[1].split("##")[0].splitlines() if re.match(r"\| \d \| 1 \|", ln)]
+    assert len(lines) == 9
+    for line in lines:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        case, model = int(cells[0]), cells[2]
+        assert model == ("CFD" if case in (1, 6, 9) else "FSI"), case
+        assert float(re.search(r"\(([\d.]+)\)", cells[3]).group(1)) == float(table[case, model]["h_DVin"]), case
     from venosus.threed.grid_study import gci
 
     runs = {n: json.loads((out / f"case2_grid1_notch0.3_dv{n}_cycles1" / "summary.json").read_text()) for n in (4, 6, 8)}

@@ -69,20 +69,21 @@ def first_cycles(longer: pathlib.Path, cycles: int, d: pathlib.Path) -> dict | N
     :func:`venosus.threed.report.summary` is the shorter run's summary; ``cut_from`` names the source,
     the skew (of the last cycle's stored profiles) is left out, the facts and timing are the source's."""
     import csv
+    from types import SimpleNamespace
 
     import numpy as np
 
     from venosus.threed import report
+    from venosus.threed.cfd import _steps
 
     if not ((longer / "summary.json").exists() and (longer / "history.csv").exists()):
         return None
     src = json.loads((longer / "summary.json").read_text())
-    n_ramp = int(round(src["t_ramp_s"] / src["dt_s"]))
-    n_cycle = int(round(src["extra"]["period_s"] / src["dt_s"]))
+    n_ramp, n_cycle = _steps(SimpleNamespace(t_ramp=src["t_ramp_s"], dt=src["dt_s"]), src["extra"]["period_s"])
     with open(longer / "history.csv") as fh:
         rows = list(csv.DictReader(fh))[:n_ramp + cycles * n_cycle]
     hist = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
-    geom = argparse.Namespace(**{k: src[f"{k}_mm"] for k in ("D_LPV", "D_DVin", "D_DVout", "D_IUV")})
+    geom = SimpleNamespace(**{k: src[f"{k}_mm"] for k in ("D_LPV", "D_DVin", "D_DVout", "D_IUV")})
     last_start = n_ramp + (cycles - 1) * n_cycle
     s = report.summary(src["case"], geom, hist, last_start, src["extra"]["period_s"])
     q0 = src["Q_IUV_mean_ml_min"] / (1 + src["Q_IUV_vs_Q0_relative"])  # the source's Q0

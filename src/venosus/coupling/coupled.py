@@ -98,10 +98,13 @@ class CoupledSolver:
         self._initialised = False
 
     # -- set-up --------------------------------------------------------------------------------
-    def initialise(self) -> None:
-        """Initialise both solvers and start the predictor from the solid's interface at rest."""
-        self.fluid.initialise()
-        self.solid.initialise()
+    def initialise(self, solvers: bool = True) -> None:
+        """Initialise both solvers and start the predictor from the solid's interface at rest.
+        ``solvers=False``: leave the solvers as they are (e.g. after
+        :func:`~venosus.coupling.quasi_static.quasi_static_start`) and start from their state."""
+        if solvers:
+            self.fluid.initialise()
+            self.solid.initialise()
         x0 = self.solid.output()
         if not isinstance(x0, Interface):
             raise InputError(f"solid.output() returned {type(x0).__name__}: expected an Interface")

@@ -138,6 +138,9 @@ class TubeWall:
     def finalise_step(self) -> None:
         """Nothing to keep."""
 
+    def rest_at(self, t: float) -> None:
+        """Nothing depends on time (:func:`~venosus.coupling.quasi_static.quasi_static_start`)."""
+
     def save_checkpoint(self) -> dict:
         """The last displacement."""
         return {"dr": self._dr.copy()}
@@ -269,6 +272,13 @@ class TubeFlow:
             raise InputError("TubeFlow.finalise_step: no solve in this step")
         self.velocity, self.pressure, self.area = self._pending
         self.t, self._t_new, self._pending = self._t_new, None, None
+
+    def rest_at(self, t: float) -> None:
+        """Continue from the current state at time ``t`` (backward Euler keeps no rates;
+        :func:`~venosus.coupling.quasi_static.quasi_static_start`)."""
+        if self._pending is not None:
+            raise InputError("TubeFlow.rest_at: a step is in progress (call finalise_step first)")
+        self.t = float(t)
 
     def save_checkpoint(self) -> dict:
         """Time, velocity, pressure and area of the finished step (copies)."""

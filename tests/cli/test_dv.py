@@ -199,6 +199,8 @@ def test_calibrate_from_a_run_of_another_case_is_refused(tmp_path, capsys, no_me
     (["--max-iterations", "0"], "--max-iterations 0"), (["--rho-inf", "1.5"], "--rho-inf"),
     (["--coupling", "aitken", "--reuse", "4"], "--reuse 4"), (["--checkpoint-every", "-2"], "--checkpoint-every -2"),
     (["--case", "12"], "case"), (["--ends", "nope.json"], "nope.json"),
+    (["--static-steps", "4"], "--static-steps 4: only with --start steady"),
+    (["--start", "steady", "--static-steps", "0"], "--static-steps 0"),
 ])
 def test_fsi_bad_arguments_exit_2_before_meshing(tmp_path, capsys, no_meshing, argv, needle):
     err = one_line_error(capsys, ["dv", "fsi", *argv, "--out", str(tmp_path / "o")])

@@ -120,8 +120,8 @@ class _Fakes:
         class Coupled:
             n, time, x = 0, 0.0, {"displacement": np.zeros((1, 3))}
 
-            def initialise(self):
-                pass
+            def initialise(self, solvers=True):
+                self.solvers = solvers
 
             def step(self):
                 if self.n + 1 == fail_at:
@@ -156,9 +156,19 @@ class _Fakes:
         self.ecfg = NS(period=0.43, Q0_ml_min=96.7)
         self.dofs = {"fluid": 1, "solid": 1, "interface_displacement_nodes": 1}
         self.facts, self.t_setup, self.ends = {"cells": 1}, 0.0, {}
+        self.start_fails = False
 
     def diameter_columns(self, x):
         return {"D_DVin_0_mm": 1.6}
+
+    def quasi_static(self, start, log=None):
+        from venosus.errors import ConvergenceError
+
+        if self.start_fails:
+            raise ConvergenceError("quasi-static start: the interface still changed by 2.00e-02 of its norm after "
+                                   "10 steps at full load", iterations=18, residual=0.02)
+        return {"converged": True, "iterations": 9, "residual": 5e-5, "seconds": 1.0,
+                "face_pressures_mmHg": {"IUV": 9.8}, "diameters_mm": {"DVin_0": 3.3}}
 
 
 def test_a_failed_step_keeps_the_steps_done_and_says_so(tmp_path, monkeypatch):
@@ -178,3 +188,31 @@ def test_a_failed_step_keeps_the_steps_done_and_says_so(tmp_path, monkeypatch):
     assert [int(r["coupling_iterations"]) for r in rows] == [4, 4]
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["status"] == "failed" and not s["converged"] and s["steps"] == 2 and "coupling step 3" in s["error"]
+
+
+def test_a_quasi_static_start_runs_before_the_steps_and_is_reported(tmp_path, monkeypatch):
+    import json
+
+    from venosus.coupling.quasi_static import QuasiStatic
+    from venosus.errors import ConvergenceError
+    from venosus.threed import dv_fsi_run
+    from venosus.threed.cfd import CFDConfig
+
+    monkeypatch.setattr(dv_fsi_run, "_write_wall", lambda model, path, done: None)
+    cfg = CFDConfig(case=2, grid=1, max_steps=6, t_ramp=0.0)
+    model = _Fakes(fail_at=3)
+    (tmp_path / "a").mkdir()
+    with pytest.raises(ConvergenceError):
+        dv_fsi_run.run(model, cfg, tmp_path / "a", checkpoint_every=0, start=QuasiStatic(), log=lambda m: None)
+    assert model.coupled.solvers is False  # the time steps start from the started solvers, not from rest
+    s = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert s["start"] == "quasi-static" and s["initialisation"]["iterations"] == 9 and s["steps"] == 2
+    # a start that fails: no step runs, summary.json says so, the message names the file
+    model = _Fakes(fail_at=99)
+    model.start_fails = True
+    (tmp_path / "b").mkdir()
+    with pytest.raises(ConvergenceError, match=r"after 10 steps at full load; no time step ran: .*summary.json"):
+        dv_fsi_run.run(model, cfg, tmp_path / "b", checkpoint_every=0, start=QuasiStatic(), log=lambda m: None)
+    s = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert s["status"] == "failed" and s["steps"] == 0 and s["initialisation"] == {
+        "converged": False, "iterations": 18, "residual": 0.02}

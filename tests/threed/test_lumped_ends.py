@@ -232,3 +232,31 @@ def test_the_jet_offset_of_a_shifted_profile_is_its_shift():
     assert jet_offset(coords, un, (1.0, 0.0), R) == pytest.approx(a / R, rel=1e-3)
     assert jet_offset(coords, un, (0.0, 2.0), R) == pytest.approx(0.0, abs=1e-6)
     assert jet_offset(coords, un, (-1.0, 0.0), R) == pytest.approx(-a / R, rel=1e-3)
+
+
+def test_hold_gives_constant_fractions_of_the_loads_and_end_hold_restores_the_run():
+    """The quasi-static start's load (ends.hold): Q0 (Eq. 8.21), P0,HeR and the cycle mean of Eq. 8.22
+    times the fraction at every t; Windkessel compliances x RAMP_COMPLIANCE_FACTOR, the UV compartment's
+    x the factor given; end_hold gives the run's forcing back."""
+    radii = {"IUV": 3.05e-3, "LPV": 1.75e-3, "DV": 1.3e-3}
+    areas = {k: np.pi * r**2 for k, r in radii.items()}
+    e = ends.bifurcation_ends(ends.EndsConfig(PA_IVC_mmHg=3.0, t_ramp=0.0), radii, areas)
+    run_forcing = {k: v.forcing for k, v in e.items()}
+    ends.hold(e, 0.25, uv_compliance_factor=0.1)
+    # the IVC reservoir's cycle mean by hand: P0 + PA * mean(PW), mean(PW) by the trapezoidal rule on a
+    # fine periodic grid of the run's own forcing (pulsating from t = 0 with t_ramp 0)
+    t = np.linspace(0.0, 0.43, 4301)
+    p = np.array([run_forcing["DV"](ti) for ti in t])
+    mean_ivc = float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(t)) / 0.43)
+    for ti in (0.0, 0.1, 7.3):
+        assert e["IUV"].forcing(ti) == pytest.approx(0.25 * 96.7 * ML_PER_MIN, rel=1e-12)
+        assert e["LPV"].forcing(ti) == pytest.approx(0.25 * 4.3 * MMHG, rel=1e-12)
+        assert e["DV"].forcing(ti) == pytest.approx(0.25 * mean_ivc, rel=1e-4)
+    assert e["LPV"].block.C == pytest.approx(3.0 * ML_PER_MMHG * ends.RAMP_COMPLIANCE_FACTOR)
+    assert e["DV"].block.C == pytest.approx(0.4 * ML_PER_MMHG * ends.RAMP_COMPLIANCE_FACTOR)
+    assert e["IUV"].block.C == pytest.approx(0.3 * ML_PER_MMHG * 0.1)
+    ends.hold(e, 1.0, uv_compliance_factor=0.1)  # a second hold keeps the run's forcing to restore
+    ends.end_hold(e)
+    assert all(e[k].forcing is run_forcing[k] for k in e)
+    ends.release(e)
+    assert e["IUV"].block.C == pytest.approx(0.3 * ML_PER_MMHG)

@@ -23,6 +23,7 @@ from dataclasses import asdict
 from venosus.cli import dv_flow
 from venosus.cli.dv_common import int_in
 from venosus.cli.fsi import COUPLINGS, REUSE_DEFAULT, algorithm, coupling_flags
+from venosus.coupling.quasi_static import QuasiStatic
 from venosus.errors import InputError
 from venosus.io.schema import check_number
 
@@ -48,8 +49,10 @@ def register(dv) -> None:
     f.add_argument("--rho-inf", type=float, default=None, metavar="R",
                    help="the wall's generalised-alpha spectral radius, 0-1 (default: 0.9)")
     f.add_argument("--start", choices=("ramp", "steady"), default="ramp",
-                   help="ramp: from rest through the --ramp initialisation; steady: the wall inflated to the "
-                        "calibrated ends' cycle-mean state and the ends started in it, no ramp (default: ramp)")
+                   help="ramp: from rest through the --ramp initialisation; steady: the steady coupled state at "
+                        "the constant loads by quasi-static load steps, then the cycles at once (default: ramp)")
+    f.add_argument("--static-steps", type=int, default=None, metavar="K",
+                   help="--start steady: load steps up to full load, 1-100 (default: 8)")
     f.add_argument("--initial-geometry", metavar="FILE", default="",
                    help="the initial diameters of 'dv unload' (initial_geometry.json); --set items win over them "
                         "(default: Table 8.4's diameters as the initial geometry)")
@@ -61,13 +64,15 @@ def register(dv) -> None:
 
 def check(args) -> dict:
     """The coupling flags checked (one-line InputError naming the flag)."""
-    from venosus.threed.dv_fsi import RHO_INF
+    from venosus.threed.dv_fsi import RHO_INF, START
 
     return {**coupling_flags(args),
             "tolerance": check_number(args.tolerance, "--tolerance", lo=0.0, lo_open=True, hi=1.0, hi_open=True),
             "max_iterations": int_in(args.max_iterations, "--max-iterations", 1, 1000),
             "rho_inf": RHO_INF if args.rho_inf is None else check_number(args.rho_inf, "--rho-inf", lo=0.0, hi=1.0),
-            "checkpoint_every": int_in(args.checkpoint_every, "--checkpoint-every", 0, 10_000)}
+            "checkpoint_every": int_in(args.checkpoint_every, "--checkpoint-every", 0, 10_000),
+            "static_steps": (START["load_steps"] if args.static_steps is None
+                             else int_in(args.static_steps, "--static-steps", 1, 100))}
 
 
 def cmd_fsi(args) -> int:
@@ -87,15 +92,16 @@ def cmd_fsi(args) -> int:
 
         cfg = replace(cfg, geometry={**initial_geometry(args.initial_geometry, args.case), **cfg.geometry})
     s = check(args)
-    steady = None
+    start = None
     if args.start == "steady":
-        if not ends_cal:
-            raise InputError("--start steady: needs calibrated ends (their cycle-mean state); drop --uncalibrated "
-                             "and --wave-speed*, or give --ends FILE")
         from dataclasses import replace
 
-        steady = dict(ends_cal["runs"][-1]["means"])
+        from venosus.threed.dv_fsi import START
+
+        start = QuasiStatic(**(START | {"load_steps": s["static_steps"]}))
         cfg = replace(cfg, t_ramp=0.0)
+    elif args.static_steps is not None:
+        raise InputError(f"--static-steps {args.static_steps}: only with --start steady")
     s["start"] = args.start
     comm = MPI.COMM_WORLD
     settings = {**{k: v for k, v in asdict(cfg).items() if k not in ("max_steps", "cycles")}, **s}
@@ -106,9 +112,9 @@ def cmd_fsi(args) -> int:
     say(f"lumped ends: {dv_flow.dv_calibrate.describe(ends_cal)}")
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)
     model = DVFSI(comm, cfg, algorithm(s), Linear(), Convergence(criterion, max_iterations=s["max_iterations"]),
-                  rho_inf=s["rho_inf"], log=say, steady_start=steady)
+                  rho_inf=s["rho_inf"], log=say)
     res = dv_fsi_run.run(model, cfg, pathlib.Path(out), checkpoint_every=s["checkpoint_every"],
-                         resume=args.resume, settings=settings, log=say)
+                         resume=args.resume, settings=settings, start=start, log=say)
     if "h_DVin" in res:
         ref = res["extra"]["thesis_FSI"]
         for key in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "DPI_DVin", "DPI_DVout", "h_DVout", "h_LPV"):

@@ -19,9 +19,10 @@ the FSI rows of Table 8.4, the coupling of the Appendix / Fig. 8.6).
   generalised-alpha, modified Newton with a lagged Jacobian); the fluid mesh starts at the stretched
   wall (:meth:`MeshMotion.place`). Two starts: from rest, the pre-stress by the lumen pressure coming
   from the initialisation ramp of the flow itself (the pressures rise from zero over ``t_ramp``, the
-  wall with them), or ``steady_start`` (the cycle means of a calibration run: face pressures and
-  flows): the wall inflated statically to that state's IUV pressure, the lumped ends started in it,
-  no ramp (the compliant lumen takes seconds to fill from rest through the ends: docs/coupling.md);
+  wall with them), or quasi-static (:meth:`DVFSI.quasi_static`, with ``t_ramp`` 0): the steady
+  coupled state at the constant loads found by load stepping
+  (:func:`venosus.coupling.quasi_static.quasi_static_start`), from which the cycles start at once
+  (from rest the compliant lumen takes seconds to fill through the ends: docs/coupling.md);
 * the interface node maps (checked conforming) and the :class:`~venosus.coupling.coupled.CoupledSolver`.
 
 Measurements on the moving mesh:
@@ -40,18 +41,25 @@ Measurements on the moving mesh:
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import time
 
 import numpy as np
 
 from venosus.errors import InputError
-from venosus.units import MM
+from venosus.units import MM, MMHG
 
 #: the wall's generalised-alpha spectral radius (about Abaqus' default HHT damping, as the tube's)
 RHO_INF = 0.9
 #: the fluid facet tags carried to the fluid mesh, and the solid's (the interface is the fluid wall tag)
 FLUID_FACETS = (1, 2, 3, 4)
 SOLID_FACETS = (4, 11, 12, 13, 15)
+#: the quasi-static start (:meth:`DVFSI.quasi_static`; choices, docs/coupling.md): 8 load steps, up to 40
+#: at full load to a change of 1e-4 of the interface; pseudo steps of 0.1 s with the mesh's velocity
+#: left out of the flow, and up to START_FLOW_ITERATIONS flow iterations per solve
+START = dict(dt=0.1, load_steps=8, max_holds=40, rtol=1e-4)
+START_FLOW_ITERATIONS = 150
 #: the sections whose lumen diameter is followed (DPI)
 DIAMETER_SECTIONS = ("DVin_0", "DVin_1", "DVin_2", "DVout")
 #: fewest interface nodes that define a section's diameter (a choice)
@@ -96,8 +104,7 @@ class DVFSI:
     ``rho_inf``. Attributes: ``geom, calibration, facts, ns, motion, wall, ends, samplers, diameters,
     fluid, solid, coupled, nodes_u, nodes_p, t_setup`` and :attr:`dofs`."""
 
-    def __init__(self, comm, cfg, algorithm, predictor, convergence, *, rho_inf: float = RHO_INF, log=None,
-                 steady_start: dict | None = None):
+    def __init__(self, comm, cfg, algorithm, predictor, convergence, *, rho_inf: float = RHO_INF, log=None):
         from venosus.coupling import CoupledSolver
         from venosus.thesis import case_inputs
         from venosus.threed import ends as ends_mod
@@ -116,6 +123,8 @@ class DVFSI:
         say = log or (lambda m: None)
         t0 = time.perf_counter()
         self.comm, self.cfg = comm, cfg
+        # unused copies for a quasi-static start (its Jacobian model and predictor are its own)
+        self._start_parts = (copy.deepcopy(algorithm), copy.deepcopy(predictor), convergence)
         self.geom, self.calibration = mesh_mod.calibrated(comm, Bifurcation.from_case(cfg.case, **cfg.geometry))
         data, facts = mesh_mod.bifurcation_mesh(comm, self.geom, mesh_mod.dv_resolved(cfg.grid, cfg.dv_cells),
                                                 wall=True)
@@ -132,11 +141,6 @@ class DVFSI:
         static, counts = wall_solid(self.geom, sm, sf, WALL)
         say(f"wall: {counts['cells']} cells ({counts['dv_cells']} DV); stretching the ends by Delta L")
         static.stretch()
-        if steady_start is not None:
-            if cfg.t_ramp != 0:
-                raise InputError(f"dv fsi: a steady start runs without a ramp (t_ramp 0), not {cfg.t_ramp} s")
-            say(f"wall: inflating to {steady_start['P_IUV'] / 133.322:.2f} mmHg (the steady start)")
-            static.load(float(steady_start["P_IUV"]))
         self.wall = DynamicWall(static, rho_inf=rho_inf, jacobian="lagged")
         self.facts = dict(facts, solid_cells=counts["cells"], solid_dv_cells=counts["dv_cells"])
         faces = self.geom.faces()
@@ -146,8 +150,6 @@ class DVFSI:
             wave_speed_table=cfg.wave_speed_table, Rc_HeR_mmHg_s_ml=cfg.Rc_HeR_mmHg_s_ml, rho=params.rho,
             ivc_waveform=cfg.ivc_waveform, A_wave_extra_mmHg=cfg.A_wave_extra_mmHg)
         self.ends = ends_mod.bifurcation_ends(self.ecfg, radii, {k: ns.area(k) for k in FACES})
-        if steady_start is not None:
-            ends_mod.start_steady(self.ends, steady_start)
         self.samplers = {name: SectionSampler(fm, Section(c * MM, nrm, r * MM), n=cfg.section_points)
                          for name, (c, nrm, r) in self.geom.sections().items()}
         wf, si = ff.find(WALL), sf.find(WALL)
@@ -175,6 +177,42 @@ class DVFSI:
             s_axial = float(np.dot(c, self.geom.dv_direction))
             self.diameters[name] = SectionDiameter(name, nu_f.X, c * MM, nrm, self.geom.dv_radius(s_axial) * MM)
         self.t_setup = time.perf_counter() - t0
+
+    def quasi_static(self, start, log=None) -> dict:
+        """The quasi-static start (``start``: a :class:`~venosus.coupling.quasi_static.QuasiStatic`): the
+        lumped ends held at fractions of their constant loads (:func:`venosus.threed.ends.hold`), the
+        fluid and wall stepped with ``start.dt`` to the steady coupled state, then every clock at
+        t = 0 with zero rates. Needs ``cfg.t_ramp`` 0 (the cycles start at once). Returns the report
+        (:meth:`QuasiStaticReport.as_dict`) with the pseudo step, the tolerance, the seconds it took
+        and the lumen diameters it reached; raises :class:`~venosus.errors.ConvergenceError`."""
+        from venosus.coupling.quasi_static import quasi_static_start
+        from venosus.threed import ends as ends_mod
+        from venosus.threed.fsi_solvers import StaticSolidSolver
+
+        if self.cfg.t_ramp != 0:
+            raise InputError(f"dv fsi: a quasi-static start runs without a ramp (t_ramp 0), not {self.cfg.t_ramp} s")
+        algorithm, predictor, convergence = self._start_parts
+        t0 = time.perf_counter()
+        static = StaticSolidSolver(self.wall, self.solid.nodes_u, self.solid.nodes_p)
+        self.wall.static.log = log  # tells of halved load increments
+        params = self.ns.params
+        self.ns.params = dataclasses.replace(params, max_iter=max(params.max_iter, START_FLOW_ITERATIONS))
+        self.fluid.still_mesh = True
+        try:
+            # the UV compartment's face-law slope dt / C as in the ramp's steps (ends.hold)
+            uv = ends_mod.RAMP_COMPLIANCE_FACTOR * start.dt / self.cfg.dt
+            rep = quasi_static_start(self.fluid, static, algorithm, predictor, convergence, start,
+                                     lambda f: ends_mod.hold(self.ends, f, uv), t_end=0.0, log=log)
+        finally:
+            ends_mod.end_hold(self.ends)
+            self.wall.static.log = None
+            self.ns.params = params
+            self.fluid.still_mesh = False
+        out = rep.as_dict() | {"dt_s": start.dt, "rtol": start.rtol, "seconds": time.perf_counter() - t0,
+                               "wall": "static (StaticWall.load_field)"}
+        out["diameters_mm"] = {k[2:-3]: v for k, v in self.diameter_columns(self.solid.output()).items()}
+        out["face_pressures_mmHg"] = {k: self.ns.face_pressure[k] / MMHG for k in self.ns.faces}
+        return out
 
     @property
     def dofs(self) -> dict:

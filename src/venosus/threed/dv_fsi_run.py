@@ -70,8 +70,10 @@ class _Rows:
 
 
 def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = False, settings: dict | None = None,
-        log=print) -> dict:
-    """Run ``model`` (a DVFSI of ``cfg``) into ``out``; the summary (see the module docstring)."""
+        start=None, log=print) -> dict:
+    """Run ``model`` (a DVFSI of ``cfg``) into ``out``; the summary (see the module docstring). ``start``:
+    a :class:`~venosus.coupling.quasi_static.QuasiStatic` for the quasi-static start before the cycles
+    (not on ``resume``: the checkpoint holds the state), reported in summary.json's ``initialisation``."""
     from venosus.thesis import table_8_4_row
     from venosus.threed import ends as ends_mod
     from venosus.threed import report
@@ -93,8 +95,19 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         if run_.n >= sched.n_ramp:
             ends_mod.release(model.ends)
         say(f"resumed after step {run_.n} (t = {run_.time:.3f} s) from {out / 'checkpoint'}")
-    else:
-        run_.initialise()
+    init = None
+    if not resume:
+        if start is not None:
+            say(f"quasi-static start: {start.load_steps} load steps of {start.dt:g} s, then at most "
+                f"{start.max_holds} at full load to a change below {start.rtol:g}")
+            try:
+                init = model.quasi_static(start, log=say)
+            except ComputationError as err:
+                _failed_start(model, cfg, out, err, root)
+            say(f"quasi-static start: converged in {init['iterations']} steps ({init['seconds']:.0f} s); face "
+                f"pressures {', '.join(f'{k} {v:.2f}' for k, v in init['face_pressures_mmHg'].items())} mmHg; "
+                f"D {', '.join(f'{k} {v:.3f}' for k, v in init['diameters_mm'].items())} mm")
+        run_.initialise(solvers=start is None)
     rows = _Rows(out / "history.csv", hist.columns, root)
     dofs = model.dofs
     say(f"dv fsi case {cfg.case} grid {cfg.grid}: fluid {dofs['fluid']} dofs, wall {dofs['solid']} dofs, interface "
@@ -137,7 +150,8 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
                              "fluid": timers["fluid"] / max(steps, 1), "solid": timers["solid"] / max(steps, 1)},
               "s_per_coupling_iteration": float(np.sum(hist["step_s"]) / max(its.sum(), 1)),
               "peak_rss_MiB_per_rank": peak_rss_mib(comm), "solid_jacobians": model.wall.jacobians}
-    summary = {"status": "failed" if failure else "ok", "converged": failure is None,
+    summary = {"status": "failed" if failure else "ok", "converged": failure is None, "start": _start_name(start),
+               "initialisation": init,
                "steps": steps, "steps_requested": sched.n_total, "dofs": dofs, "timing": timing,
                "mean_coupling_iterations": float(its.mean()) if steps else None,
                "max_coupling_iterations": int(its.max()) if steps else None,
@@ -175,6 +189,22 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         raise type(failure)(f"dv fsi case {cfg.case} grid {cfg.grid} failed at step {steps + 1} of {sched.n_total}: "
                             f"{failure}; {held}; summary.json says \"status\": \"failed\"") from None
     return summary
+
+
+def _start_name(start) -> str:
+    return "ramp" if start is None else "quasi-static"
+
+
+def _failed_start(model, cfg, out: Path, err, root: bool) -> None:
+    """A quasi-static start that failed: summary.json says so (no step of the cycles ran); raise."""
+    if root:
+        with written(out / "summary.json"):
+            (out / "summary.json").write_text(json.dumps(
+                {"status": "failed", "converged": False, "start": "quasi-static", "steps": 0,
+                 "initialisation": {"converged": False, "iterations": err.iterations, "residual": err.residual},
+                 "error": str(err)}, indent=2, default=float))
+    raise type(err)(f"dv fsi case {cfg.case} grid {cfg.grid}: {err}; no time step ran: {out / 'summary.json'} says "
+                    f"\"status\": \"failed\"", iterations=err.iterations, residual=err.residual) from None
 
 
 def _write_wall(model, path: Path, done: list) -> None:

@@ -218,26 +218,40 @@ def bifurcation_ends(cfg: EndsConfig, radii_m: dict[str, float], areas: dict[str
         "LPV": LumpedEnd(her, her.state_at(0.0, 0.0, 0.0), forcing=lambda t: ramped(t) * p_her, zc=zc["LPV"]),
         "DV": LumpedEnd(ivc_wk, ivc_wk.state_at(0.0, 0.0, 0.0), forcing=p_ivc, zc=zc["DV"]),
     }
-    for e in ends.values():
-        e.physiological = e.block
+    for e, full in zip(ends.values(), (q0, p_her, p_ivc.mean)):
+        e.physiological, e.full_load = e.block, full
         if cfg.t_ramp > 0:
             e.block = dataclasses.replace(e.block, C=e.block.C * RAMP_COMPLIANCE_FACTOR)
     return ends
 
 
-def start_steady(ends: dict[str, LumpedEnd], means: dict[str, float]) -> None:
-    """Start every block in a steady state instead of at rest: the face pressures ``P_<face>`` (Pa) and
-    flows ``Q_<face>`` (m^3/s, each in its block's direction: into the domain at Gamma_IUV, out of it at
-    Gamma_DV and Gamma_LPV) of ``means`` (a calibration run's cycle means), the UV compartment's inflow
-    at Q0 and the Windkessels' reservoirs at their values at t = 0 (the start of a compliant model that
-    is already pressurised, :mod:`venosus.threed.dv_fsi`; with ``t_ramp`` 0)."""
-    for k, e in ends.items():
-        P, Q = float(means[f"P_{k}"]), float(means[f"Q_{k}"])
-        if isinstance(e.state, lumped.UVCompartmentState):
-            e.state = dataclasses.replace(e.state, p=P, q=Q, q0=e.forcing(0.0) if e.forcing else e.block.Q0)
-        else:
-            p_out = e.forcing(0.0) if e.forcing else e.state.p_out
-            e.state = dataclasses.replace(e.state, p=P, q=Q, p_out=p_out)
+def hold(ends: dict[str, LumpedEnd], fraction: float, uv_compliance_factor: float = RAMP_COMPLIANCE_FACTOR) -> None:
+    """The load of a quasi-static start (:mod:`venosus.coupling.quasi_static`, ``dv fsi --start steady``):
+    every block forced by ``fraction`` of its constant load at all times (the placental inflow Q0, the
+    HeR reservoir P0,HeR, the IVC reservoir at the cycle mean of Eq. 8.22), the Windkessels with their
+    compliance scaled by :data:`RAMP_COMPLIANCE_FACTOR` (quasi-static, as during the ramp), the UV
+    compartment's by ``uv_compliance_factor``. Over a step dt its face law is ``P = a - (dt / C + Zc) Q``:
+    a slope far steeper than the 3D domain's resistance makes the flow's interface Newton, with its
+    lagged flow-pressure Jacobian, diverge (measured: C scaled by 1e-3 at steps of 100 s failed at 69 %
+    load), so the caller keeps dt / C at the ramp's value (:meth:`venosus.threed.dv_fsi.DVFSI.quasi_static`).
+    :func:`end_hold` undoes it."""
+    for e in ends.values():
+        if not hasattr(e, "run_forcing"):
+            e.run_forcing = e.forcing
+        value = float(fraction) * e.full_load
+        e.forcing = lambda t, v=value: v
+        uv = isinstance(e.physiological, lumped.UVCompartment)
+        factor = uv_compliance_factor if uv else RAMP_COMPLIANCE_FACTOR
+        e.block = dataclasses.replace(e.physiological, C=e.physiological.C * factor)
+
+
+def end_hold(ends: dict[str, LumpedEnd]) -> None:
+    """After :func:`hold`: the run's own forcing back; the compliances as the run's ramp leaves them
+    (:func:`release` switches them to Table 8.3's)."""
+    for e in ends.values():
+        if hasattr(e, "run_forcing"):
+            e.forcing = e.run_forcing
+            del e.run_forcing
 
 
 def release(ends: dict[str, LumpedEnd]) -> None:

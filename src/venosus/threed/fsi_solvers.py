@@ -112,6 +112,9 @@ class FluidSolver:
         self._t = None
         self.flow_iterations: list[int] = []   # nonlinear flow iterations of every solve of the step
         self._guess = None                     # (velocity, face pressures) of the step's last solve
+        #: steps of a quasi-static start: the mesh takes the wall's shape, its velocity is not a flow
+        #: (the steady state's mass balance; :meth:`venosus.threed.dv_fsi.DVFSI.quasi_static`)
+        self.still_mesh = False
 
     def initialise(self) -> None:
         self._start = self.save_checkpoint()
@@ -135,6 +138,9 @@ class FluidSolver:
         self.nodes_u.scatter(x["displacement"], self._d.x.array)
         self.motion.move(self._d, dt)
         ns = self.fluid
+        if self.still_mesh:
+            for f in (self.motion.u_g, ns.u_g, ns.u_wall):
+                f.x.array[:] = 0.0
         self.flow_iterations.append(ns.step(self.law.coefficients(self._t, dt, ns), dt, guess=self._guess))
         self._guess = (ns.u_n.x.array.copy(), np.array([ns.face_pressure[k] for k in ns.faces], dtype=float))
         return self.output()
@@ -142,6 +148,16 @@ class FluidSolver:
     def finalise_step(self) -> None:
         """The last solve is the step's solution: advance the face law's states with its flows."""
         self.law.accept(self._t, self._t - self._start["ns.t"], self.fluid)
+
+    def rest_at(self, t: float) -> None:
+        """Continue in time from the current flow and mesh at ``t`` (after a quasi-static start): the
+        clock at ``t``, the grid velocity zero, the next step backward Euler (no earlier level)."""
+        ns, mo = self.fluid, self.motion
+        ns.t = float(t)
+        ns._u_nm1, ns._P_nm1, ns._dt_old = None, None, None
+        mo._d_prev2, mo._dt_prev = None, None
+        for f in (mo.u_g, ns.u_g, ns.u_wall):
+            f.x.array[:] = 0.0
 
     def save_checkpoint(self) -> dict:
         ns, mo = self.fluid, self.motion
@@ -220,6 +236,13 @@ class SolidSolver:
         self._start = self.wall.checkpoint()
         self.newton_iterations = []
 
+    def rest_at(self, t: float) -> None:
+        """Continue in time from the current wall at ``t`` (after a quasi-static start: in equilibrium,
+        so at rest): the clock at ``t``, velocity and acceleration zero."""
+        self.wall.t = float(t)
+        self.wall.v_n.x.array[:] = 0.0
+        self.wall.a_n.x.array[:] = 0.0
+
     def solve(self, y: Interface) -> Interface:
         self.wall.restore(self._start)
         self._P.x.array[:] = 0.0
@@ -256,3 +279,41 @@ def time_solves(solvers: dict, timers: dict) -> None:
             finally:
                 timers[name] += time.perf_counter() - t0
         solver.solve = call
+
+
+class StaticSolidSolver(SolidSolver):
+    """The wall in static equilibrium with each interface pressure field (a quasi-static start's solid:
+    :meth:`venosus.threed.dv_fsi.DVFSI.quasi_static`): the :class:`~venosus.threed.solid.StaticWall`
+    under the wall's P1 load (:meth:`StaticWall.load_field`: full Newton with halved load increments;
+    the dynamic wall's Newton without inertia fails from the stretched state), its state copied into
+    the dynamic wall after each step, so that the time steps start from it at rest."""
+
+    def __init__(self, wall, nodes_u: InterfaceNodes, nodes_p: InterfaceNodes):
+        super().__init__(wall, nodes_u, nodes_p)
+        self.static = wall.static
+
+    def solve(self, y: Interface) -> Interface:
+        """The equilibrium under the pressure ``y``; Newton starts from the previous solve's state (a
+        hyperelastic static wall has no history: the same answer to the Newton tolerance as from the
+        step's start, from a much nearer point)."""
+        st = self.static
+        self._P.x.array[:] = 0.0
+        self.nodes_p.scatter(y["pressure"], self._P.x.array)
+        n0 = len(st.reports)
+        st.load_field(self._P)
+        self.newton_iterations.append(sum(r.iterations for r in st.reports[n0:]))
+        self._copy()
+        return self.output()
+
+    def _copy(self) -> None:
+        """The static state into the dynamic wall (at rest, under the same load)."""
+        wall, st = self.wall, self.static
+        wall.w.x.array[:] = st.w.x.array
+        wall.u_n.x.array[:] = wall.w.x.array[wall._umap]
+        wall.v_n.x.array[:] = 0.0
+        wall.a_n.x.array[:] = 0.0
+        wall.P_n.x.array[:] = self._P.x.array
+        wall.P_new.x.array[:] = self._P.x.array
+
+    def finalise_step(self) -> None:
+        """The last solve is the step's (its state is already in the dynamic wall)."""

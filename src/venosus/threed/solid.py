@@ -150,8 +150,10 @@ class StaticWall:
         energy = sum(strain_energy(C, m) * dx(tag) for tag, m in self.materials.items())
         Pi = energy - p * (J - 1) * dx
         self.P = fem.Constant(mesh, 0.0)
+        #: a non-uniform part of the lumen pressure (P1, Pa; zero unless :meth:`load_field` sets it)
+        self.P_field = fem.Function(fem.functionspace(mesh, ("Lagrange", 1)))
         self.s = fem.Constant(mesh, 0.0)  # fraction of the end displacements applied
-        load = follower_load(mesh, self.P, F, v, ds(self.inner))
+        load = follower_load(mesh, self.P + self.P_field, F, v, ds(self.inner))
         constraint = end_penalty(mesh, self.ends, penalty_modulus(self), self.s, u, v, ds)
         residual = ufl.derivative(Pi, self.w, test) + load + constraint
         self.problem = NonlinearProblem(
@@ -207,6 +209,21 @@ class StaticWall:
         """Bring the lumen pressure to ``pressure`` (Pa) from the current state."""
         self._go(float(pressure), float(self.s.value))
         return self.reports[-1] if self.reports else NewtonReport(pressure, float(self.s.value), 0, 0.0)
+
+    def load_field(self, pressure) -> NewtonReport:
+        """Bring the lumen pressure to the P1 field ``pressure`` (a DOLFINx Function on this mesh, Pa)
+        from the current state: its non-uniform part (the field less its mean over the lumen surface)
+        at once, its mean in the increments of :meth:`load` (halved on failure)."""
+        import ufl
+        from dolfinx import fem
+
+        ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.facet_tags)
+        comm = self.mesh.comm
+        area = comm.allreduce(fem.assemble_scalar(fem.form(1.0 * ds(self.inner))))
+        self.P_field.interpolate(pressure)
+        mean = comm.allreduce(fem.assemble_scalar(fem.form(self.P_field * ds(self.inner)))) / area
+        self.P_field.x.array[:] -= mean
+        return self.load(mean)
 
     # -- measurements ------------------------------------------------------------------------
     def _deformed_ring(self, name: str) -> np.ndarray:

@@ -140,13 +140,23 @@ class _Fakes:
                 return np.zeros(3)
 
         class Motion:
+            inside = False  # the mesh at its reference coordinates
+
             def reference(self):
                 import contextlib
 
-                return contextlib.nullcontext()
+                @contextlib.contextmanager
+                def ctx():
+                    Motion.inside = True
+                    try:
+                        yield
+                    finally:
+                        Motion.inside = False
+                return ctx()
 
+        # a face flow on the reference mesh is half the current one (the inflated faces are wider)
         ns = NS(t=0.0, linear_iterations=3, face_pressure={"IUV": 600.0, "DV": 500.0, "LPV": 500.0}, u_n=None,
-                flow=lambda k: 1e-6)
+                flow=lambda k: 0.5e-6 if Motion.inside else 1e-6)
         self.comm, self.coupled, self.ns, self.motion = Comm(), Coupled(), ns, Motion()
         self.samplers = {k: Sampler() for k in ("DVin_0", "DVin_1", "DVin_2", "DVout", "IUV", "LPV")}
         self.diameters = {"DVin_0": None}
@@ -186,6 +196,8 @@ def test_a_failed_step_keeps_the_steps_done_and_says_so(tmp_path, monkeypatch):
     rows = list(csv.DictReader(open(tmp_path / "history.csv")))
     assert [float(r["t_s"]) for r in rows] == [0.005, 0.01]
     assert [int(r["coupling_iterations"]) for r in rows] == [4, 4]
+    # the face flows are measured on the current mesh (1e-6 m^3/s = 60 ml/min), not the reference one
+    assert [float(r["Q_DV_ml_min"]) for r in rows] == pytest.approx([60.0, 60.0], rel=1e-9)
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["status"] == "failed" and not s["converged"] and s["steps"] == 2 and "coupling step 3" in s["error"]
 

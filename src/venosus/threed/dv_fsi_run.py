@@ -129,9 +129,10 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         newton = sum(r.iterations for r in model.wall.reports[newton0:])
         col = {"coupling_iterations": rec.iterations, "coupling_residual_m": rec.residual,
                "solid_newton_iterations": newton, **model.diameter_columns(run_.x)}
+        flows = {k: model.ns.flow(k) for k in FACES}  # on the current mesh (the split, Q vs Q0)
         with model.motion.reference():
             hist.record(model.ns, model.samplers, int(np.sum(model.fluid.flow_iterations)),
-                        time.perf_counter() - t0, extra=col)
+                        time.perf_counter() - t0, extra=col, flows=flows)
             if n >= sched.last_start - 1:
                 hist.record_profiles(model.ns, model.samplers)
         rows.append(hist.columns)

@@ -44,14 +44,17 @@ class History:
     def __getitem__(self, key: str) -> list:
         return self.columns[key]
 
-    def record(self, ns, samplers, iterations: int, step_s: float, extra: dict | None = None) -> None:
+    def record(self, ns, samplers, iterations: int, step_s: float, extra: dict | None = None,
+               flows: dict | None = None) -> None:
         """Append the state after a step: time, iteration counts, face flows and pressures, sections,
-        and the ``extra`` columns (a value for each name given at construction)."""
+        and the ``extra`` columns (a value for each name given at construction). ``flows``: the face
+        flows (m^3/s) measured by the caller (on a moving mesh: on the current mesh, while the sections
+        are sampled on the reference one); default ``ns.flow``."""
         h = self.columns
         h["t_s"].append(ns.t), h["iterations"].append(iterations), h["step_s"].append(step_s)
         h["linear_iterations"].append(ns.linear_iterations)
         for k in self.faces:
-            h[f"Q_{k}_ml_min"].append(ns.flow(k) * ML_MIN_PER_M3_S)
+            h[f"Q_{k}_ml_min"].append((ns.flow(k) if flows is None else flows[k]) * ML_MIN_PER_M3_S)
             h[f"P_{k}_mmHg"].append(ns.face_pressure[k] / MMHG)
         for name in self.sections:
             m = samplers[name].measure(ns.u_n)

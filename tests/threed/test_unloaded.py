@@ -50,3 +50,26 @@ def test_unload_refuses_bad_pressures_before_meshing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and "expected P_IUV,P_LPV,P_DV" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+def test_the_fixed_point_scales_the_notch_with_the_isthmus(monkeypatch):
+    """With a constant inflation ratio r (the static analysis replaced), the fixed point lands on
+    D_target / r in two iterations, and the notch fillet is scaled by D0_DVin / D_DVin (Table 8.4 case 2:
+    D_DVin 1.6 mm, notch 0.3 mm by default): each trial geometry is built with it, and it is in the result."""
+    from venosus.threed import mesh as mesh_mod
+    from venosus.threed import unloaded
+    from venosus.threed.geometry import Bifurcation
+
+    ratio = {"D_IUV": 1.5, "D_LPV": 1.4, "D_DVin": 2.0, "D_DVout": 1.6}
+    seen = []
+    monkeypatch.setattr(mesh_mod, "calibrated", lambda comm, g: (seen.append(g) or g, None))
+    monkeypatch.setattr(unloaded, "loaded_ratios", lambda comm, geom, grid, p, log=None: dict(ratio))
+    p = DesignPressures(9.8 * MMHG, 9.6 * MMHG, 7.4 * MMHG)
+    rep = unloaded.unload(MPI.COMM_WORLD, 2, 1, p)
+    base = Bifurcation.from_case(2)
+    assert rep.converged and rep.iterations == 2
+    for k, r in ratio.items():
+        assert rep.D0_mm[k] == pytest.approx(getattr(base, k) / r, rel=1e-12)
+    assert rep.D0_mm["notch_radius"] == pytest.approx(base.notch_radius / 2.0, rel=1e-12)
+    assert seen[0].notch_radius == pytest.approx(base.notch_radius)          # iteration 1: Table 8.4's
+    assert seen[1].notch_radius == pytest.approx(base.notch_radius / 2.0)    # iteration 2: scaled

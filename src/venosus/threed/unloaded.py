@@ -20,6 +20,13 @@ design point: by default the cycle-mean face pressures of the calibrated rigid c
 the packaged calibration of :mod:`venosus.threed.calibration`). Converged when every ``D0`` changes by
 less than ``rtol`` (relative); each iteration's ``D0`` and ratios are reported.
 
+The notch fillet at the isthmus (``notch_radius``, a feature of the vessel's shape) is scaled with the
+DV-inlet diameter, ``notch0 = notch D0_DVin / D_DVin``, so that it inflates to its loaded size with the
+vessel; a loaded-size notch on an unloaded isthmus does not mesh (measured: case 2 grid 1, D0 = 4.12 /
+2.39 / 0.71 / 1.83 mm, the 0.3 mm notch on a 0.57 mm isthmus: gmsh's HXT fails; scaled to 0.13 mm it
+meshes, 13 359 fluid and 16 861 wall cells, although the wall, 0.10-0.37 mm thick, is thinner than the
+grid's 0.69 mm wall cells). ``notch_radius`` is part of the result.
+
 This is a named calibration step in the sense of the thesis' own choices (Sec. 8.2.2 chose ``Delta L`` so
 that the pressurised junction keeps its place; its initial geometry, Fig. 8.2, is lost): it changes the
 four initial diameters only, and says by how much.
@@ -122,9 +129,13 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
     target = {k: float(getattr(base, k)) for k in DIAMETERS}
     D0 = dict(target)
     history, residual = [], np.inf
+
+    def notch(D):  # the notch fillet inflates with the isthmus (module docstring)
+        return {"notch_radius": float(base.notch_radius) * D["D_DVin"] / target["D_DVin"]}
+
     for it in range(1, max_iter + 1):
         try:
-            geom, _ = mesh_mod.calibrated(comm, base.replace(**D0))
+            geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, **notch(D0)))
             ratio = loaded_ratios(comm, geom, mesh_mod.dv_resolved(grid, dv_cells), pressures, log=log)
         except ComputationError as err:  # the trial geometry cannot be meshed, or its wall not loaded
             failed = ConvergenceError(f"unloaded geometry, iteration {it} (" + ", ".join(
@@ -134,12 +145,12 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
         loaded = {k: D0[k] * ratio[k] for k in DIAMETERS}
         new = {k: target[k] / ratio[k] for k in DIAMETERS}
         residual = max(abs(new[k] / D0[k] - 1) for k in DIAMETERS)
-        history.append({"D0_mm": dict(D0), "ratio": ratio, "loaded_mm": loaded, "change": residual})
+        history.append({"D0_mm": dict(D0, **notch(D0)), "ratio": ratio, "loaded_mm": loaded, "change": residual})
         if log is not None:
             log(f"unloading iteration {it}: " + ", ".join(f"{k} {D0[k]:.3f} -> loaded {loaded[k]:.3f} mm"
                                                          for k in DIAMETERS) + f"; change {residual:.2e}")
         if residual < rtol:
-            return UnloadReport(D0, True, it, residual, history)
+            return UnloadReport(dict(D0, **notch(D0)), True, it, residual, history)
         D0 = new
     err = ConvergenceError(f"unloaded geometry: the initial diameters still changed by {residual:.2e} (tol "
                            f"{rtol:.0e}) after {max_iter} iterations", iterations=max_iter, residual=residual)

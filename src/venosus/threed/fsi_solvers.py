@@ -139,8 +139,7 @@ class FluidSolver:
         self.motion.move(self._d, dt)
         ns = self.fluid
         if self.still_mesh:
-            for f in (self.motion.u_g, ns.u_g, ns.u_wall):
-                f.x.array[:] = 0.0
+            self._zero_grid_velocity()
         self.flow_iterations.append(ns.step(self.law.coefficients(self._t, dt, ns), dt, guess=self._guess))
         self._guess = (ns.u_n.x.array.copy(), np.array([ns.face_pressure[k] for k in ns.faces], dtype=float))
         return self.output()
@@ -156,7 +155,10 @@ class FluidSolver:
         ns.t = float(t)
         ns._u_nm1, ns._P_nm1, ns._dt_old = None, None, None
         mo._d_prev2, mo._dt_prev = None, None
-        for f in (mo.u_g, ns.u_g, ns.u_wall):
+        self._zero_grid_velocity()
+
+    def _zero_grid_velocity(self) -> None:
+        for f in (self.motion.u_g, self.fluid.u_g, self.fluid.u_wall):
             f.x.array[:] = 0.0
 
     def save_checkpoint(self) -> dict:

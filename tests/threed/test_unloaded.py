@@ -73,3 +73,46 @@ def test_the_fixed_point_scales_the_notch_with_the_isthmus(monkeypatch):
     assert rep.D0_mm["notch_radius"] == pytest.approx(base.notch_radius / 2.0, rel=1e-12)
     assert seen[0].notch_radius == pytest.approx(base.notch_radius)          # iteration 1: Table 8.4's
     assert seen[1].notch_radius == pytest.approx(base.notch_radius / 2.0)    # iteration 2: scaled
+
+
+def test_a_resumed_fixed_point_goes_on_from_the_last_ratios_and_reports_each_iteration(monkeypatch):
+    """Resuming from iteration 1's record (ratio r measured at Table 8.4's diameters) starts iteration
+    2 at D_target / r, as the uninterrupted run does; with a constant r it then converges at once.
+    Every iteration reaches ``on_iteration`` with the history so far."""
+    from venosus.threed import mesh as mesh_mod
+    from venosus.threed import unloaded
+    from venosus.threed.geometry import Bifurcation
+
+    ratio = {"D_IUV": 1.5, "D_LPV": 1.4, "D_DVin": 2.0, "D_DVout": 1.6}
+    seen, kept = [], []
+    monkeypatch.setattr(mesh_mod, "calibrated", lambda comm, g: (seen.append(g) or g, None))
+    monkeypatch.setattr(unloaded, "loaded_ratios", lambda comm, geom, grid, p, log=None: dict(ratio))
+    p = DesignPressures(9.8 * MMHG, 9.6 * MMHG, 7.4 * MMHG)
+    base = Bifurcation.from_case(2)
+    first = [{"D0_mm": {k: getattr(base, k) for k in ratio}, "ratio": dict(ratio), "change": 0.5}]
+    rep = unloaded.unload(MPI.COMM_WORLD, 2, 1, p, resume=first, on_iteration=lambda h: kept.append(len(h)))
+    assert rep.converged and rep.iterations == 2 and len(rep.history) == 2
+    assert len(seen) == 1 and seen[0].D_DVin == pytest.approx(base.D_DVin / 2.0, rel=1e-12)
+    assert seen[0].notch_radius == pytest.approx(base.notch_radius / 2.0, rel=1e-12)
+    assert kept == [2]
+    # a record that had already converged is returned as it is, without a static analysis
+    done = rep.history[-1:]
+    again = unloaded.unload(MPI.COMM_WORLD, 2, 1, p, resume=done)
+    assert again.converged and len(seen) == 1
+    assert again.D0_mm["D_DVin"] == pytest.approx(base.D_DVin / 2.0, rel=1e-12)
+    with pytest.raises(InputError, match="needs 'ratio'"):
+        unloaded.unload(MPI.COMM_WORLD, 2, 1, p, resume=[{"D0_mm": {}}])
+
+
+def test_resume_refuses_a_file_made_for_another_problem(tmp_path, capsys):
+    f = tmp_path / "old.json"
+    f.write_text(json.dumps({"case": 2, "grid": 1, "dv_cells_across": 0.0,
+                             "design_pressures_mmHg": {"P_IUV": 9.8, "P_LPV": 9.6, "P_DV": 7.4},
+                             "history": [{"ratio": {}, "change": 1.0}]}))
+    base = ["dv", "unload", "--pressures-mmhg", "9.8,9.6,7.4", "--resume", str(f)]
+    rc = main(base + ["--dv-cells", "3", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "made with dv_cells_across 0.0, this run has 3.0" in err and len(err.strip().splitlines()) == 1
+    rc = main(["dv", "unload", "--pressures-mmhg", "9.8,9.6,7.5", "--resume", str(f), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "made at P_DV = 7.4 mmHg, this run has 7.5 mmHg" in err

@@ -135,6 +135,12 @@ def register(sub) -> None:
     u.add_argument("--pressures-mmhg", metavar="P_IUV,P_LPV,P_DV", default="",
                    help="the design pressures (default: the cycle-mean face pressures of the calibration's last run)")
     u.add_argument("--ends", metavar="FILE", default="", help="the calibration whose pressures to use (default: packaged)")
+    u.add_argument("--rtol", type=float, default=2e-3, metavar="R",
+                   help="converged when no initial diameter changes by more than R (relative) in an iteration "
+                        "(default: 2e-3)")
+    u.add_argument("--resume", metavar="FILE", default="",
+                   help="go on from the last iteration of an earlier run's initial_geometry.json (same case, grid, "
+                        "--dv-cells and pressures; it is written after every iteration)")
     u.add_argument("--out", default="dv_unload", metavar="DIR", help="output folder (default: dv_unload)")
     u.set_defaults(func=dv_wall.unload)
 

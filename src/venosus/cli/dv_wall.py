@@ -79,8 +79,17 @@ def unload(args) -> int:
     head = {"case": args.case, "grid": args.grid, "dv_cells_across": args.dv_cells,
             "design_pressures_mmHg": {k: getattr(pressures, k) / MMHG for k in ("P_IUV", "P_LPV", "P_DV")},
             "pressures_from": source}
+    check_number(args.rtol, "--rtol", lo=1e-6, hi=0.1)
+    resume = _resume_history(args.resume, head) if args.resume else None
+
+    def keep(history):  # after every iteration: a stopped run keeps what it computed
+        if comm.rank == 0:
+            (out / "initial_geometry.json").write_text(json.dumps(
+                {**head, "converged": False, "status": "running", "history": history}, indent=2))
+
     try:
-        rep = find(comm, args.case, args.grid, pressures, overrides(args), log=say, dv_cells=args.dv_cells)
+        rep = find(comm, args.case, args.grid, pressures, overrides(args), log=say, dv_cells=args.dv_cells,
+                   rtol=args.rtol, resume=resume, on_iteration=keep)
     except ConvergenceError as err:  # a failed calibration keeps what it measured
         if comm.rank == 0:
             (out / "initial_geometry.json").write_text(json.dumps(
@@ -95,6 +104,27 @@ def unload(args) -> int:
     say(f"initial diameters after {rep.iterations} iterations (change {rep.residual:.1e}): {flags}; "
         f"written to {out / 'initial_geometry.json'} (dv fsi --initial-geometry)")
     return 0
+
+
+def _resume_history(path: str, head: dict) -> list:
+    """The ``history`` of an earlier ``dv unload`` file made for the same problem (``--resume``)."""
+    import json
+    from pathlib import Path
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(f"--resume {path}: cannot read it as JSON ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("history"), list) or not data["history"]:
+        raise InputError(f"--resume {path}: expected the initial_geometry.json of 'dv unload' with a non-empty 'history'")
+    for key in ("case", "grid", "dv_cells_across"):
+        if data.get(key) != head[key]:
+            raise InputError(f"--resume {path}: made with {key} {data.get(key)}, this run has {head[key]}")
+    mine, theirs = head["design_pressures_mmHg"], data.get("design_pressures_mmHg") or {}
+    for k, v in mine.items():
+        if not isinstance(theirs.get(k), (int, float)) or abs(theirs[k] - v) > 1e-6 * max(1.0, abs(v)):
+            raise InputError(f"--resume {path}: made at {k} = {theirs.get(k)} mmHg, this run has {v:.6g} mmHg")
+    return data["history"]
 
 
 def initial_geometry(path: str, case: int) -> dict[str, float]:

@@ -119,21 +119,39 @@ def loaded_ratios(comm, geom, grid, pressures: DesignPressures, log=None) -> dic
 
 
 def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: dict | None = None,
-           rtol: float = 2e-3, max_iter: int = 8, log=None, dv_cells: float = 0.0) -> UnloadReport:
+           rtol: float = 2e-3, max_iter: int = 8, log=None, dv_cells: float = 0.0,
+           resume: list | None = None, on_iteration=None) -> UnloadReport:
     """The initial diameters of ``case`` on ``grid`` (see the module docstring); raises
-    :class:`ConvergenceError` (with the iterations so far in ``partial``) when ``max_iter`` is reached."""
+    :class:`ConvergenceError` (with the iterations so far in ``partial``) when ``max_iter`` is reached.
+
+    ``resume``: the ``history`` of an earlier run of the same problem; the fixed point goes on from its
+    last iteration's ratios (its iterations count towards ``max_iter``). ``on_iteration(history)`` is
+    called after every iteration (so that a stopped run keeps what it computed)."""
     from venosus.threed import mesh as mesh_mod
     from venosus.threed.geometry import Bifurcation
 
     base = Bifurcation.from_case(case, **(overrides or {}))
     target = {k: float(getattr(base, k)) for k in DIAMETERS}
     D0 = dict(target)
-    history, residual = [], np.inf
+    history, residual = [dict(h) for h in (resume or [])], np.inf
+    if history:
+        last = history[-1]
+        try:
+            ratio = {k: float(last["ratio"][k]) for k in DIAMETERS}
+            residual = float(last["change"])
+        except (KeyError, TypeError, ValueError):
+            raise InputError("unloaded geometry: the history to resume from needs 'ratio' (" + ", ".join(DIAMETERS)
+                             + ") and 'change' in its last iteration") from None
+        if residual < rtol:
+            D0 = {k: float(last["D0_mm"][k]) for k in DIAMETERS}
+            return UnloadReport(dict(D0, notch_radius=float(base.notch_radius) * D0["D_DVin"] / target["D_DVin"]),
+                                True, len(history), residual, history)
+        D0 = {k: target[k] / ratio[k] for k in DIAMETERS}
 
     def notch(D):  # the notch fillet inflates with the isthmus (module docstring)
         return {"notch_radius": float(base.notch_radius) * D["D_DVin"] / target["D_DVin"]}
 
-    for it in range(1, max_iter + 1):
+    for it in range(len(history) + 1, max_iter + 1):
         try:
             geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, **notch(D0)))
             ratio = loaded_ratios(comm, geom, mesh_mod.dv_resolved(grid, dv_cells), pressures, log=log)
@@ -146,6 +164,8 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
         new = {k: target[k] / ratio[k] for k in DIAMETERS}
         residual = max(abs(new[k] / D0[k] - 1) for k in DIAMETERS)
         history.append({"D0_mm": dict(D0, **notch(D0)), "ratio": ratio, "loaded_mm": loaded, "change": residual})
+        if on_iteration is not None:
+            on_iteration(history)
         if log is not None:
             log(f"unloading iteration {it}: " + ", ".join(f"{k} {D0[k]:.3f} -> loaded {loaded[k]:.3f} mm"
                                                          for k in DIAMETERS) + f"; change {residual:.2e}")

@@ -214,16 +214,42 @@ def figures(out, hist, last_start, samplers, profiles, summary) -> None:
     fig.savefig(out / "velocity_profiles.png", dpi=110)
     plt.close(fig)
 
-    fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    tt = np.asarray(hist["t_s"])
+    history_figure(out / "histories.png", hist, f"case {summary['case']}")
+
+
+#: the lumen diameters a compliant run records (``dv fsi``'s history.csv), drawn in a fourth panel
+DIAMETER_COLUMNS = {"D_DVin_0_mm": "DV inlet, section 0", "D_DVin_1_mm": "DV inlet, section 1",
+                    "D_DVin_2_mm": "DV inlet, section 2", "D_DVout_mm": "DV outlet"}
+
+
+def history_figure(path, hist, title: str) -> None:
+    """Face flows and pressures and the DV's Vmax against time, and, where the history has them
+    (a compliant wall), the DV lumen diameters (:data:`DIAMETER_COLUMNS`)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    diameters = [k for k in DIAMETER_COLUMNS if k in hist]
+    n = 3 + bool(diameters)
+    fig, ax = plt.subplots(n, 1, figsize=(8, 2.6 * n + 1.2), sharex=True)
+    tt = np.asarray(hist["t_s"], float)
     for k, sgn in (("IUV", -1), ("DV", 1), ("LPV", 1)):
-        ax[0].plot(tt, sgn * np.asarray(hist[f"Q_{k}_ml_min"]), label=k)
-        ax[1].plot(tt, hist[f"P_{k}_mmHg"], label=k)
-    ax[2].plot(tt, 100 * np.asarray(hist["DVin_0_Vmax"]), label="Vmax DV isthmus")
-    ax[2].plot(tt, 100 * np.asarray(hist["DVout_Vmax"]), label="Vmax DV outlet")
-    for a, lab in zip(ax, ("Q (ml/min)", "face pressure (mmHg)", "Vmax (cm/s)")):
+        ax[0].plot(tt, sgn * np.asarray(hist[f"Q_{k}_ml_min"], float), label=k)
+        ax[1].plot(tt, np.asarray(hist[f"P_{k}_mmHg"], float), label=k)
+    ax[2].plot(tt, 100 * np.asarray(hist["DVin_0_Vmax"], float), label="Vmax DV isthmus")
+    ax[2].plot(tt, 100 * np.asarray(hist["DVout_Vmax"], float), label="Vmax DV outlet")
+    labels = ["Q (ml/min)", "face pressure (mmHg)", "Vmax (cm/s)"]
+    for k in diameters:
+        ax[3].plot(tt, np.asarray(hist[k], float), label=DIAMETER_COLUMNS[k])
+    if diameters:
+        labels.append("lumen diameter (mm)")
+    for a, lab in zip(ax, labels):
         a.set_ylabel(lab)
-        a.legend(fontsize=8)
-    ax[2].set_xlabel("t (s)")
-    fig.savefig(out / "histories.png", dpi=110)
+        a.legend(fontsize=8, loc="best", ncol=2 if lab.startswith("lumen") else 1)
+        a.grid(alpha=0.3)
+    ax[-1].set_xlabel("t (s)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -92,3 +92,43 @@ def test_a_failed_solve_on_a_lagged_factorisation_refactorises(tube):
     lagged, direct = run("lagged", ksp_max_it=2, refactor_every=50), run("direct")
     assert lagged.refactorised_after_failure >= 1
     assert lagged.flow("out") == pytest.approx(direct.flow("out"), rel=1e-6)
+
+
+def test_the_compressed_lu_is_single_precision_and_gives_the_direct_answer(tube):
+    """``compressed``: the lagged LU's factors in single precision with block low-rank compression
+    (MUMPS ICNTL(35) = 2, CNTL(7) = compression). Its steps end where the direct solver's do (to the
+    nonlinear tolerance), its factor matrix holds CNTL(7) as a float32 (the single-precision MUMPS
+    instance), and its defaults stay under its own prefix: a lagged solver built after it is double."""
+    def run(solver, **kw):
+        ns = _solver(tube, solver=solver, dt=2e-3, **kw)
+        for n in range(4):
+            ns.step(lambda Q, P3, n=n: {"in": (20.0 + 40.0 * n, 0.0), "out": (0.0, CASE.R_out)})
+        return ns
+
+    compressed, direct = run("compressed", compression=1e-3), run("direct")
+    assert compressed.flow("out") == pytest.approx(direct.flow("out"), rel=1e-5)
+    F = compressed.ksp.getPC().getFactorMatrix()
+    assert F.getMumpsIcntl(35) == 2
+    cntl7 = F.getMumpsCntl(7)
+    assert cntl7 == pytest.approx(1e-3, rel=1e-7) and cntl7 != 1e-3   # float32(1e-3) = 1.00000005e-3
+    assert compressed.ksp.getOptionsPrefix() == "nsc_"
+    lagged = run("lagged")
+    G = lagged.ksp.getPC().getFactorMatrix()
+    assert G.getMumpsIcntl(35) == 0 and G.getMumpsCntl(7) == 0.0
+    assert lagged.flow("out") == pytest.approx(direct.flow("out"), rel=1e-6)
+
+
+def test_the_lag_rule_counts_the_iterations_beyond_the_fresh_solves():
+    """The refactorisation rule by hand: the first solve on a factorisation sets the base (3 here); a
+    solve of ``its`` iterations taking ``s`` seconds then costs ``s (its - 3) / its``, and the lag ends
+    once that sum exceeds the factorisation time (1 s), or a solve needs more than ``max_it``."""
+    from venosus.threed.linsolve import LaggedLU
+
+    lag = LaggedLU(None, COMM, max_it=40)
+    lag.t_factor, lag.cost, lag.base = 1.0, 0.0, None
+    assert not lag.solved(3, 0.3)                  # the base: no cost
+    assert not lag.solved(6, 0.6) and lag.cost == pytest.approx(0.3)
+    assert not lag.solved(9, 0.9) and lag.cost == pytest.approx(0.9)
+    assert lag.solved(6, 0.6) and lag.cost == pytest.approx(1.2)   # 1.2 s > 1 s: refactorise
+    lag.cost, lag.base = 0.0, None
+    assert lag.solved(41, 0.1)                     # more than max_it, whatever the cost

@@ -260,3 +260,17 @@ def test_hold_gives_constant_fractions_of_the_loads_and_end_hold_restores_the_ru
     assert all(e[k].forcing is run_forcing[k] for k in e)
     ends.release(e)
     assert e["IUV"].block.C == pytest.approx(0.3 * ML_PER_MMHG)
+
+
+def test_a_run_cut_short_has_no_periodicity_but_its_mean_flow():
+    """dv cfd --steps 20 with a 10-step ramp and 86-step cycles: the "last cycle" is every row run
+    (last_start 0), no earlier cycle exists, so periodicity is None instead of a mean over one sample."""
+    hist, _, n_cycle, T, drift = synthetic_history(1, n_ramp=10)
+    hist = {k: v[:20] for k, v in hist.items()}
+    assert report.periodicity(hist, 0, n_cycle, 3) is None
+    conv = report.convergence(hist, 0, n_cycle, 3, 96.7)
+    t = np.asarray(hist["t_s"])
+    q = -np.asarray(hist["Q_IUV_ml_min"])
+    trapezoid = float(np.sum(0.5 * (q[1:] + q[:-1]) * np.diff(t)) / (t[-1] - t[0]))
+    assert conv["periodicity"] is None
+    assert conv["Q_IUV_mean_ml_min"] == pytest.approx(trapezoid, rel=2e-3)   # spline mean vs trapezoid

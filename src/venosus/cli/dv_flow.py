@@ -37,8 +37,9 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
                    help="cardiac cycles after the ramp (0.43 s each; default: 3, as the thesis)")
     c.add_argument("--ramp", type=float, default=0.2, metavar="S", help="initialisation ramp (s; default: 0.2)")
     c.add_argument("--solver", choices=SOLVERS, default="lagged",
-                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (default); direct: LU every "
-                        "iteration; krylov: FGMRES + Schur field split, memory linear in the grid "
+                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (default); compressed: the same "
+                        "with a single-precision block-low-rank LU (less memory, for fine grids); direct: LU "
+                        "every iteration; krylov: FGMRES + Schur field split, memory linear in the grid "
                         "(docs/threed.md, Flow solvers)")
     c.add_argument("--scheme", choices=SCHEMES, default="be",
                    help="time scheme: be (backward Euler, default) or bdf2 (second order)")

@@ -56,13 +56,15 @@ class FluidParams:
     rtol: float = 1e-5      # nonlinear tolerance (relative velocity update and interface residual)
     max_iter: int = 40
     quadrature_degree: int = 4
-    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU) or "krylov" (Schur split)
+    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU), "compressed" (the same,
+    #                         single precision with block low-rank compression) or "krylov" (Schur split)
     scheme: str = "be"      # time levels: "be" (backward Euler) or "bdf2" (second order)
     ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
     ksp_max_it: int = 400   # lagged and Krylov
     jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
     refactor_every: int = 50  # lagged only: steps between factorisations at most
     lag_max_it: int = 40    # lagged only: refactorise after a solve that needed more GMRES iterations
+    compression: float = 1e-3  # compressed only: block low-rank dropping tolerance of the factors (MUMPS CNTL(7))
     newton: bool = True     # implicit convection: Newton linearisation; False: Picard (Oseen)
     convection: str = "implicit"  # "implicit" (iterated to rtol) or "extrapolated" (w from the last two
     #                               levels: one matrix per step, the iterations only close the lumped coupling)
@@ -72,6 +74,8 @@ class FluidParams:
         for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
             if getattr(self, name) < 1:
                 raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")
+        if not 0 < self.compression < 0.1:
+            raise InputError(f"fluid parameter compression must be in (0, 0.1), got {self.compression}")
         for name in ("rho", "mu", "dt", "rtol", "ksp_rtol"):
             if not getattr(self, name) > 0:
                 raise InputError(f"fluid parameter {name} must be > 0, got {getattr(self, name)}")
@@ -161,7 +165,8 @@ class NavierStokes:
                                    self.a, self.bcs)
         self.A = self._matrix.A
         self.b = petsc.create_vector(W)
-        self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it)
+        self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it,
+                                     params.compression)
         self._schur = None
         if params.solver == "krylov":  # pressure Laplacian (zero on the pressure faces) and mass
             face_facets = np.concatenate([facet_tags.find(t) for t in faces.values()])
@@ -189,7 +194,7 @@ class NavierStokes:
         # right-hand side needs no lifting; a moving wall (ALE, FSI: nonzero ``u_wall``) must set this
         # to True (venosus.threed.mesh_motion.MeshMotion does)
         self.lifting = False
-        self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver == "lagged" else None
+        self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver in choices.LAGGED else None
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
         self._dt_old = None
@@ -332,7 +337,7 @@ class NavierStokes:
         if dt is not None:
             self.k_dt.value = dt
         names = list(self.faces)
-        krylov, lagged = prm.solver == "krylov", prm.solver == "lagged"
+        krylov, lagged = prm.solver == "krylov", prm.solver in choices.LAGGED
         dt_now = float(self.k_dt.value)
         bdf2 = prm.scheme == "bdf2" and self._u_nm1 is not None and self._dt_old == dt_now
         self._alpha.value = 1.5 if bdf2 else 1.0

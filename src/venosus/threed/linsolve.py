@@ -14,6 +14,13 @@ Three interchangeable choices, all checked for convergence on every solve:
   per solve) exceeds the time of that factorisation (measured, slowest rank), or a solve needed
   more than ``lag_max_it`` iterations, or after ``refactor_every`` steps. So a fine grid, where a
   factorisation is expensive against a back-substitution, keeps its factors longer.
+* ``"compressed"``: the lagged LU with a cheaper factorisation: MUMPS in single precision (PETSc's
+  ``-pc_precision single``: half the factor memory, the matrix and GMRES in double) with block
+  low-rank compression of the fronts (``ICNTL(35) = 2``, dropping tolerance ``CNTL(7) = compression``).
+  The factors are a preconditioner only, so their error (about ``compression``) costs GMRES iterations,
+  not accuracy: every solve still converges to ``ksp_rtol`` in double precision. Its options prefix is
+  ``nsc_`` (``-nsc_mat_mumps_cntl_7``, ``-nsc_pc_precision double`` ...), so that the single-precision
+  default reaches no other solver.
 * ``"krylov"``: FGMRES right-preconditioned by a Schur-complement field split (lower factorisation):
   the velocity block by block-Jacobi ILU(0) (one block per rank), the Schur complement ``S = -B A^-1 B^T`` by the
   Cahouet-Chabard approximation of unsteady Stokes flow,
@@ -70,6 +77,7 @@ class LaggedLU:
         self.t_factor = self.cost = 0.0
         self.count = 0
         self.fresh = False  # no solve since the last factorisation
+        self.base = None    # GMRES iterations of the first solve on the current factorisation
 
     def _slowest(self, seconds: float) -> float:
         return self.comm.allreduce(seconds, op=MPI.MAX)
@@ -82,12 +90,16 @@ class LaggedLU:
         pc.setReusePreconditioner(True)
         self.t_factor, self.cost = self._slowest(time.perf_counter() - t0), 0.0
         self.count += 1
-        self.fresh = True
+        self.fresh, self.base = True, None
         return pc
 
     def solved(self, its: int, seconds: float) -> bool:
+        """Book a solve of ``its`` iterations; the lag's cost is the iterations beyond those the first
+        solve on this factorisation needed (one for an exact LU, a few for a compressed one)."""
         self.fresh = False
-        self.cost += self._slowest(seconds) * max(its - 1, 0) / max(its, 1)
+        if self.base is None:
+            self.base = max(its, 1)
+        self.cost += self._slowest(seconds) * max(its - self.base, 0) / max(its, 1)
         return its > self.max_it or self.cost > self.t_factor
 
 
@@ -123,21 +135,34 @@ class CahouetChabard:
         y.axpy(-self.mu, self.tmp)
 
 
-def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int) -> PETSc.KSP:
+#: the options ``make_ksp`` put into the database itself (a user's option is never overwritten)
+_OURS: dict[str, str] = {}
+
+
+def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: float = 1e-3) -> PETSc.KSP:
     """The KSP for the mixed system matrix ``A`` (not yet assembled); ``krylov`` needs
-    :func:`attach_schur` after the first assembly of ``A``."""
+    :func:`attach_schur` after the first assembly of ``A``. ``compression``: the BLR dropping tolerance
+    of ``compressed``."""
     if kind not in SOLVERS:
         raise InputError(f"linear solver {kind!r}: expected one of {SOLVERS}")
     comm = A.getComm()
     ksp = PETSc.KSP().create(comm)
     ksp.setOperators(A)
-    ksp.setOptionsPrefix("ns_")
+    prefix = "nsc_" if kind == "compressed" else "ns_"
+    ksp.setOptionsPrefix(prefix)
     pc = ksp.getPC()
-    if kind in ("direct", "lagged"):
+    opts = PETSc.Options()
+    if kind in ("direct", "lagged", "compressed"):
         ksp.setType("preonly" if kind == "direct" else "gmres")
         pc.setType("lu")
         pc.setFactorSolverType("mumps")
-        if kind == "lagged":
+        if kind == "compressed":  # defaults under this solver's own prefix; the options database wins
+            for key, value in (("pc_precision", "single"), ("mat_mumps_icntl_35", "2"),
+                               ("mat_mumps_cntl_7", f"{compression:.6g}")):
+                name = prefix + key
+                if not opts.hasName(name) or _OURS.get(name) == opts.getString(name):
+                    opts[name] = _OURS[name] = value
+        if kind != "direct":
             ksp.setTolerances(rtol=rtol, atol=1e-50, max_it=max_it)
             ksp.setGMRESRestart(50)
             ksp.setInitialGuessNonzero(True)
@@ -151,7 +176,6 @@ def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int) -> PETSc.KSP:
         pc.setFieldSplitType(PETSc.PC.CompositeType.SCHUR)
         pc.setFieldSplitSchurFactType(PETSc.PC.FieldSplitSchurFactType.LOWER)
         pc.setFieldSplitSchurPreType(PETSc.PC.FieldSplitSchurPreType.A11)  # replaced by attach_schur
-        opts = PETSc.Options()
         for key, value in (("u_ksp_type", "preonly"), ("u_pc_type", "bjacobi"), ("p_ksp_type", "preonly")):
             if not opts.hasName(f"ns_fieldsplit_{key}"):  # defaults; the options database wins
                 opts[f"ns_fieldsplit_{key}"] = value

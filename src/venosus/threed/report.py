@@ -128,8 +128,9 @@ def cycle_means(hist: dict, i0: int, i1: int | None = None) -> dict[str, float]:
 
 def periodicity(hist: dict, last_start: int, n_cycle: int, cycles: int) -> dict | None:
     """Relative cycle-to-cycle change of :func:`cycle_means` between the last two of ``cycles`` cycles
-    of ``n_cycle`` steps (the last starts at row ``last_start``); None for fewer than two cycles."""
-    if cycles < 2:
+    of ``n_cycle`` steps (the last starts at row ``last_start``); None for fewer than two cycles, or
+    when the history does not hold two (a run cut short by ``--steps``)."""
+    if cycles < 2 or last_start < n_cycle:
         return None
     i_last = max(last_start - 1, 0)          # start point of the last cycle, as in summary()
     i_prev = max(last_start - 1 - n_cycle, 0)  # row -1 (t = 0, not recorded) when there is no ramp

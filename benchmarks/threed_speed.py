@@ -24,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 
+from venosus.threed.choices import SOLVERS  # no DOLFINx
+
 BIN = pathlib.Path(sys.executable).parent
 
 SCRIPT = """
@@ -60,7 +62,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grids", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--solvers", nargs="+", default=["lagged"], choices=("lagged", "direct", "krylov"))
+    ap.add_argument("--solvers", nargs="+", default=["lagged"], choices=SOLVERS)
     ap.add_argument("--schemes", nargs="+", default=["be"], choices=("be", "bdf2"))
     ap.add_argument("--convections", nargs="+", default=["implicit"], choices=("implicit", "extrapolated"))
     ap.add_argument("--ramp", type=float, default=0.05)
@@ -70,20 +72,21 @@ def main(argv=None):
     args = ap.parse_args(argv)
     rows = []
     print("| grid | cells | dofs | ranks | solver | scheme | convection | s/step | s/cycle (extrapolated) | "
-          "it./step | assembly / solve / factor. share | peak MiB/rank | setup s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "it./step | GMRES it./step | factorisations | assembly / solve / factor. share | peak MiB/rank | setup s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     configs = [(g, r, s, sc, cv) for g in args.grids for r in args.ranks for s in args.solvers
                for sc in args.schemes for cv in args.convections]
     for g, r, s, sc, cv in configs:
         t = run_one(g, r, s, args.ramp, args.steps, args.timeout, sc, cv)
         rows.append({"grid": g, "ranks": r, "solver": s, "scheme": sc, "convection": cv, "steps": args.steps, **t})
         if "error" in t:
-            print(f"| {g} | | | {r} | {s} | {sc} | {cv} | failed: {t['error']} | | | | | |", flush=True)
+            print(f"| {g} | | | {r} | {s} | {sc} | {cv} | failed: {t['error']} | | | | | | | |", flush=True)
             continue
         sp = t["s_per_step"]
         share = " / ".join(f"{sp[k] / sp['total']:.0%}" for k in ("assembly", "solve", "factorisation"))
         print(f"| {g} | {t['cells']} | {t['dofs']} | {r} | {s} | {sc} | {cv} | {t['seconds_per_step_after_ramp']:.2f} | "
-              f"{t['seconds_per_cycle_after_ramp']:.0f} | {t['mean_nonlinear_iterations_after_ramp']:.1f} | {share} | "
+              f"{t['seconds_per_cycle_after_ramp']:.0f} | {t['mean_nonlinear_iterations_after_ramp']:.1f} | "
+              f"{t['linear_iterations'] / max(t['steps'], 1):.1f} | {t['factorisations']} | {share} | "
               f"{max(t['peak_rss_MiB_per_rank']):.0f} | {t['setup_s']:.0f} |", flush=True)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

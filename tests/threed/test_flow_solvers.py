@@ -132,3 +132,14 @@ def test_the_lag_rule_counts_the_iterations_beyond_the_fresh_solves():
     assert lag.solved(6, 0.6) and lag.cost == pytest.approx(1.2)   # 1.2 s > 1 s: refactorise
     lag.cost, lag.base = 0.0, None
     assert lag.solved(41, 0.1)                     # more than max_it, whatever the cost
+
+
+def test_auto_takes_the_compressed_lu_from_150k_unknowns(tube):
+    from venosus.threed import choices
+
+    assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS - 1) == "lagged"
+    assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS) == "compressed"
+    assert choices.resolve("direct", 10**7) == "direct"          # an explicit choice is kept
+    ns = _solver(tube, solver="auto")                              # the tube: about 10 k unknowns
+    assert ns.dofs < choices.AUTO_COMPRESSED_DOFS and ns.params.solver == "lagged"
+    assert ns.ksp.getOptionsPrefix() == "ns_"

@@ -13,7 +13,7 @@ from venosus.cli.dv_common import grid_level as _grid
 from venosus.cli.dv_common import int_in as _int_in
 from venosus.cli.dv_common import overrides as _overrides
 from venosus.io.schema import check_number
-from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
+from venosus.threed.choices import CONVECTION, SCHEMES, SOLVER_CHOICES
 
 
 def case_grid(q, grid_help: str, dv_cells: bool = True) -> None:
@@ -36,11 +36,11 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
     c.add_argument("--cycles", type=int, default=3, metavar="N",
                    help="cardiac cycles after the ramp (0.43 s each; default: 3, as the thesis)")
     c.add_argument("--ramp", type=float, default=0.2, metavar="S", help="initialisation ramp (s; default: 0.2)")
-    c.add_argument("--solver", choices=SOLVERS, default="lagged",
-                   help="lagged: GMRES preconditioned by a lagged MUMPS LU (default); compressed: the same "
-                        "with a single-precision block-low-rank LU (less memory, for fine grids); direct: LU "
-                        "every iteration; krylov: FGMRES + Schur field split, memory linear in the grid "
-                        "(docs/threed.md, Flow solvers)")
+    c.add_argument("--solver", choices=SOLVER_CHOICES, default="auto",
+                   help="auto (default): lagged below 150 k unknowns, compressed from there on; lagged: GMRES "
+                        "preconditioned by a lagged MUMPS LU; compressed: the same with a single-precision "
+                        "block-low-rank LU (half the memory, faster on fine grids); direct: LU every iteration; "
+                        "krylov: FGMRES + Schur field split (docs/threed.md, Flow solvers)")
     c.add_argument("--scheme", choices=SCHEMES, default="be",
                    help="time scheme: be (backward Euler, default) or bdf2 (second order)")
     c.add_argument("--convection", choices=CONVECTION, default="implicit",

@@ -70,7 +70,8 @@ class CFDConfig:
     dt: float = INPUTS.time_step_ms * MS  # s (Sec. 8.2.2)
     ivc_waveform: str = ""       # CSV t_over_T,PW replacing the built-in IVC waveform (Eq. 8.22)
     A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
-    solver: str = "lagged"       # GMRES + lagged MUMPS LU; "direct" or "krylov" (docs/threed.md)
+    solver: str = "auto"         # lagged MUMPS LU, compressed above 150 k dofs (choices.resolve); or "lagged",
+    #                              "compressed", "direct", "krylov" (docs/threed.md, Flow solvers)
     scheme: str = "be"           # time levels: "be" (backward Euler) or "bdf2"
     convection: str = "implicit"  # "implicit" (iterated within a step) or "extrapolated" (a linear step)
     wave_speed_m_s: float | None = None
@@ -227,7 +228,7 @@ def _announce(comm, cfg: CFDConfig, model: _Model, sched: _Schedule, t_setup: fl
         out.mkdir(parents=True, exist_ok=True)
         log(f"case {cfg.case} grid {cfg.grid}: {model.facts['cells']} cells (min quality "
             f"{model.facts['quality_min']:.3f}), {model.dofs} dofs, {sched.n_ramp} ramp + {cfg.cycles} x "
-            f"{sched.n_cycle} steps, solver {cfg.solver}, setup {t_setup:.1f} s")
+            f"{sched.n_cycle} steps, solver {model.ns.params.solver}, setup {t_setup:.1f} s")
     comm.barrier()
 
 
@@ -268,7 +269,7 @@ def _summary(cfg: CFDConfig, model: _Model, hist: History, sched: _Schedule, tim
     summary = report.summary(cfg.case, geom, hist.columns, sched.last_start, model.ecfg.period)
     summary.update({"grid": cfg.grid, "dv_cells_across": cfg.dv_cells, "cells": model.facts["cells"], "quality_min": model.facts["quality_min"],
                     "dofs": model.dofs, "cycles": cfg.cycles, "t_ramp_s": cfg.t_ramp,
-                    "dt_s": cfg.dt, "solver": cfg.solver, "notch_radius_mm": geom.notch_radius,
+                    "dt_s": cfg.dt, "solver": model.ns.params.solver, "notch_radius_mm": geom.notch_radius,
                     "D_isthmus_mm": geom.isthmus_diameter, "isthmus_calibration": model.calibration,
                     "skew_toward_LPV": report.skew_toward_lpv(hist.profiles, model.samplers, geom),
                     "timing": timing, "config": asdict(cfg)})

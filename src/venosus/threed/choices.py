@@ -11,6 +11,22 @@
 
 SOLVERS = ("direct", "lagged", "compressed", "krylov")
 LAGGED = ("lagged", "compressed")
+#: what a run may ask for: a solver, or ``auto`` (:func:`resolve`)
+SOLVER_CHOICES = ("auto",) + SOLVERS
+#: ``auto`` takes ``compressed`` from this many P2-P1 unknowns on (measured, case 2, 1 rank, beside
+#: other jobs: grid 2, 192 k dofs, 12.2 s per step and 1.7 GB against the lagged LU's 15.9 s and 2.7 GB;
+#: grid 3, 739 k dofs, 63 s and 6.6 GB against 111 s and 13.8 GB; docs/threed.md, Flow solvers)
+AUTO_COMPRESSED_DOFS = 150_000
+
+
+def resolve(solver: str, dofs: int) -> str:
+    """The solver a run uses: ``solver`` itself, or for ``auto`` the lagged LU below
+    :data:`AUTO_COMPRESSED_DOFS` unknowns and the compressed LU from there on."""
+    if solver != "auto":
+        return solver
+    return "compressed" if dofs >= AUTO_COMPRESSED_DOFS else "lagged"
+
+
 SCHEMES = ("be", "bdf2")
 CONVECTION = ("implicit", "extrapolated")
 
@@ -19,7 +35,7 @@ def check(solver: str, scheme: str, convection: str) -> None:
     """Raise :class:`~venosus.errors.InputError` naming the first unknown solver, scheme or convection."""
     from venosus.errors import InputError
 
-    for what, value, known in (("solver", solver, SOLVERS), ("time scheme", scheme, SCHEMES),
+    for what, value, known in (("solver", solver, SOLVER_CHOICES), ("time scheme", scheme, SCHEMES),
                                ("convection", convection, CONVECTION)):
         if value not in known:
             raise InputError(f"{what} {value!r}: expected one of {', '.join(known)}")

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import ufl
@@ -57,14 +57,15 @@ class FluidParams:
     max_iter: int = 40
     quadrature_degree: int = 4
     solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU), "compressed" (the same,
-    #                         single precision with block low-rank compression) or "krylov" (Schur split)
+    #                         single precision with block low-rank compression), "krylov" (Schur split), or
+    #                         "auto" (lagged or compressed by the number of unknowns: choices.resolve)
     scheme: str = "be"      # time levels: "be" (backward Euler) or "bdf2" (second order)
     ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
     ksp_max_it: int = 400   # lagged and Krylov
     jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
     refactor_every: int = 50  # lagged only: steps between factorisations at most
     lag_max_it: int = 40    # lagged only: refactorise after a solve that needed more GMRES iterations
-    compression: float = 1e-3  # compressed only: block low-rank dropping tolerance of the factors (MUMPS CNTL(7))
+    compression: float = 1e-4  # compressed only: block low-rank dropping tolerance of the factors (MUMPS CNTL(7))
     newton: bool = True     # implicit convection: Newton linearisation; False: Picard (Oseen)
     convection: str = "implicit"  # "implicit" (iterated to rtol) or "extrapolated" (w from the last two
     #                               levels: one matrix per step, the iterations only close the lumped coupling)
@@ -98,6 +99,9 @@ class NavierStokes:
         el_u = basix.ufl.element("Lagrange", mesh.basix_cell(), 2, shape=(gdim,))
         el_p = basix.ufl.element("Lagrange", mesh.basix_cell(), 1)
         self.W = W = fem.functionspace(mesh, basix.ufl.mixed_element([el_u, el_p]))
+        if params.solver == "auto":  # the solver for this many unknowns (choices.resolve)
+            params = replace(params, solver=choices.resolve("auto", self.dofs))
+            self.params = params
         self.V, self._v_map = W.sub(0).collapse()
         self.Q, self._p_map = W.sub(1).collapse()
         fdim = mesh.topology.dim - 1
@@ -283,10 +287,21 @@ class NavierStokes:
 
     def _factorise(self) -> None:
         """Lagged LU: factorise the current matrix and take the unit-pressure responses ``y_i``, hence
-        ``G``, from that factorisation (one back-substitution each, no GMRES)."""
+        ``G``, from that factorisation (one back-substitution each, no GMRES). The compressed LU's
+        factors are not exact enough for ``G`` (single precision on a matrix whose velocity and
+        pressure rows differ by many orders of magnitude: measured, the interface residual of grid 2
+        stalled at 0.28), so its ``y_i`` are GMRES solves on the new factorisation."""
         t0 = time.perf_counter()
         pc = self._lag.factorise()
-        self._unit_responses(lambda k, rhs, y: pc.apply(rhs, y))
+        if self.params.solver == "lagged":
+            self._unit_responses(lambda k, rhs, y: pc.apply(rhs, y))
+        else:
+            def gmres(k, rhs, y):
+                y.set(0.0)
+                self.ksp.solve(rhs, y)
+                self.linear_iterations += linsolve.check(
+                    self.ksp, f"t = {self.t:.4f} s: unit-pressure response of face {k} ({self.params.solver})")
+            self._unit_responses(gmres)
         self._refactor = False
         self.timers["factorisation"] += time.perf_counter() - t0
 

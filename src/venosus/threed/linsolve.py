@@ -139,7 +139,7 @@ class CahouetChabard:
 _OURS: dict[str, str] = {}
 
 
-def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: float = 1e-3) -> PETSc.KSP:
+def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: float = 1e-4) -> PETSc.KSP:
     """The KSP for the mixed system matrix ``A`` (not yet assembled); ``krylov`` needs
     :func:`attach_schur` after the first assembly of ``A``. ``compression``: the BLR dropping tolerance
     of ``compressed``."""

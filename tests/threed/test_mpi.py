@@ -21,7 +21,7 @@ MPIRUN = BIN / "mpirun" if (BIN / "mpirun").exists() else shutil.which("mpirun")
 
 
 @pytest.mark.skipif(MPIRUN is None or not (BIN / "venosus").exists(), reason="mpirun / venosus script not found")
-@pytest.mark.parametrize("solver", ["direct", "lagged", "krylov"])
+@pytest.mark.parametrize("solver", ["direct", "lagged", "compressed", "krylov"])
 def test_pipe_womersley_on_two_ranks_matches_serial(tmp_path, solver):
     args = ["dv", "pipe", "--womersley", "--mesh-size-mm", "0.7", "--steps-per-period", "40", "--periods", "0.1",
             "--solver", solver, "--out", str(tmp_path)]

@@ -106,15 +106,20 @@ def unload(args) -> int:
     return 0
 
 
-def _resume_history(path: str, head: dict) -> list:
-    """The ``history`` of an earlier ``dv unload`` file made for the same problem (``--resume``)."""
+def _read_json(path: str, flag: str):
+    """The JSON of the file a flag names (a one-line InputError naming both otherwise)."""
     import json
     from pathlib import Path
 
     try:
-        data = json.loads(Path(path).read_text())
+        return json.loads(Path(path).read_text())
     except (OSError, ValueError) as exc:
-        raise InputError(f"--resume {path}: cannot read it as JSON ({exc})") from None
+        raise InputError(f"{flag} {path}: cannot read it as JSON ({exc})") from None
+
+
+def _resume_history(path: str, head: dict) -> list:
+    """The ``history`` of an earlier ``dv unload`` file made for the same problem (``--resume``)."""
+    data = _read_json(path, "--resume")
     if not isinstance(data, dict) or not isinstance(data.get("history"), list) or not data["history"]:
         raise InputError(f"--resume {path}: expected the initial_geometry.json of 'dv unload' with a non-empty 'history'")
     for key in ("case", "grid", "dv_cells_across"):
@@ -129,16 +134,9 @@ def _resume_history(path: str, head: dict) -> list:
 
 def initial_geometry(path: str, case: int) -> dict[str, float]:
     """The ``set`` of a ``dv unload`` file for ``case`` (one-line InputError naming the file otherwise)."""
-    import json
-    from pathlib import Path
-
     from venosus.threed.geometry import RANGES, parameter_problem
 
-    f = Path(path)
-    try:
-        data = json.loads(f.read_text())
-    except (OSError, ValueError) as exc:
-        raise InputError(f"--initial-geometry {path}: cannot read it as JSON ({exc})") from None
+    data = _read_json(path, "--initial-geometry")
     if not isinstance(data, dict) or not isinstance(data.get("set"), dict):
         raise InputError(f"--initial-geometry {path}: expected the initial_geometry.json of 'dv unload' (a 'set' object)")
     if data.get("case") != case:

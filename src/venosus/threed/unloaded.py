@@ -134,6 +134,10 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
     target = {k: float(getattr(base, k)) for k in DIAMETERS}
     D0 = dict(target)
     history, residual = [dict(h) for h in (resume or [])], np.inf
+
+    def notch(D):  # the notch fillet inflates with the isthmus (module docstring)
+        return {"notch_radius": float(base.notch_radius) * D["D_DVin"] / target["D_DVin"]}
+
     if history:
         last = history[-1]
         try:
@@ -144,12 +148,9 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
                              + ") and 'change' in its last iteration") from None
         if residual < rtol:
             D0 = {k: float(last["D0_mm"][k]) for k in DIAMETERS}
-            return UnloadReport(dict(D0, notch_radius=float(base.notch_radius) * D0["D_DVin"] / target["D_DVin"]),
-                                True, len(history), residual, history)
+            return UnloadReport(dict(D0, **notch(D0)), True, len(history), residual, history)
         D0 = {k: target[k] / ratio[k] for k in DIAMETERS}
 
-    def notch(D):  # the notch fillet inflates with the isthmus (module docstring)
-        return {"notch_radius": float(base.notch_radius) * D["D_DVin"] / target["D_DVin"]}
 
     for it in range(len(history) + 1, max_iter + 1):
         try:

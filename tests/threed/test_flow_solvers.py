@@ -33,16 +33,24 @@ def _solver(tube, **kw):
 
 
 def test_split_assembly_equals_the_full_form(tube):
+    """For backward Euler, then BDF2 (alpha = 3/2), then backward Euler again: the constant part
+    ``K + c M`` is formed again for each new ``c`` and the sum equals the full form each time."""
     from dolfinx.fem import petsc
 
     ns = _solver(tube, solver="lagged")
     ns.u_k.interpolate(lambda x: np.vstack([0.1 + 20 * x[1], 5 * x[2], 0 * x[0] - 3 * x[1]]))
-    A_split = ns._matrix.assemble(1.0 / ns.params.dt).copy()
     A_full = petsc.create_matrix(ns.a)
-    petsc.assemble_matrix(A_full, ns.a, bcs=ns.bcs)
-    A_full.assemble()
-    A_split.axpy(-1.0, A_full)
-    assert A_split.norm() < 1e-12 * A_full.norm()
+    for alpha in (1.0, 1.5, 1.0):
+        ns._alpha.value = alpha
+        A_split = ns._matrix.assemble(alpha / ns.params.dt).copy()
+        A_full.zeroEntries()
+        petsc.assemble_matrix(A_full, ns.a, bcs=ns.bcs)
+        A_full.assemble()
+        A_split.axpy(-1.0, A_full)
+        assert A_split.norm() < 1e-12 * A_full.norm()
+    assert ns._matrix.constant_assemblies == 3
+    ns._matrix.assemble(1.0 / ns.params.dt)  # the same c: C is kept
+    assert ns._matrix.constant_assemblies == 3
 
 
 def _womersley(steps, solver="direct", scheme="be", convection="implicit", periods=0.5):

@@ -16,7 +16,7 @@ from venosus.cli.dv_common import int_in as _int_in
 from venosus.cli.options import renamed
 from venosus.io.outputs import output_dir
 from venosus.io.schema import check_number
-from venosus.threed.choices import CONVECTION, SCHEMES, SOLVERS
+from venosus.threed.choices import CONVECTION, SCHEMES, SCHUR_CHOICES, SOLVERS
 
 
 def _mesh(args) -> int:
@@ -59,10 +59,11 @@ def _pipe(args) -> int:
     out = output_dir(args.out, files=("summary.json",))
     case = pipe.PipeCase(h=args.h * 1e-3)
     if args.steady:
-        res = pipe.run_steady(comm, case, solver=args.solver, scheme=args.scheme, convection=args.convection)
+        res = pipe.run_steady(comm, case, solver=args.solver, scheme=args.scheme, convection=args.convection,
+                             schur=args.schur)
     else:
         res = pipe.run_womersley(comm, case, args.steps_per_period, args.periods, solver=args.solver,
-                                 scheme=args.scheme, convection=args.convection)
+                                 scheme=args.scheme, convection=args.convection, schur=args.schur)
     if comm.rank == 0:
         (out / "summary.json").write_text(json.dumps(res, indent=2))
         print(f"pipe {res['case']}: {res['cells']} cells, h = {res['h']:.4f} (exact {res['h_exact']:.4f}, "
@@ -116,6 +117,7 @@ def register(sub) -> None:
                    help="flow solver (default: direct; see dv cfd)")
     q.add_argument("--scheme", choices=SCHEMES, default="be", help="time scheme (default: be; see dv cfd)")
     q.add_argument("--convection", choices=CONVECTION, default="implicit", help="(default: implicit; see dv cfd)")
+    q.add_argument("--schur", choices=SCHUR_CHOICES, default="pcd", help="krylov only (default: pcd; see dv cfd)")
     q.add_argument("--out", default="dv_pipe", metavar="DIR", help="output folder (default: dv_pipe)")
     q.set_defaults(func=_pipe)
 

@@ -13,7 +13,7 @@ from venosus.cli.dv_common import grid_level as _grid
 from venosus.cli.dv_common import int_in as _int_in
 from venosus.cli.dv_common import overrides as _overrides
 from venosus.io.schema import check_number
-from venosus.threed.choices import CONVECTION, SCHEMES, SOLVER_CHOICES
+from venosus.threed.choices import CONVECTION, SCHEMES, SCHUR_CHOICES, SOLVER_CHOICES
 
 
 def case_grid(q, grid_help: str, dv_cells: bool = True) -> None:
@@ -46,6 +46,9 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
     c.add_argument("--convection", choices=CONVECTION, default="implicit",
                    help="implicit: the convection iterated to the tolerance in each step (default); extrapolated: "
                         "the convecting velocity from the last two levels (one matrix per step)")
+    c.add_argument("--schur", choices=SCHUR_CHOICES, default="pcd",
+                   help="krylov only: the Schur complement approximation, pcd (pressure convection-diffusion, "
+                        "default) or cc (Cahouet-Chabard)")
     c.add_argument("--steps", type=int, default=None, metavar="N",
                    help="stop after N time steps (timing; summary.json then holds the last steps run, "
                         "with truncated: true)")
@@ -91,7 +94,8 @@ def flow_config(args, min_steps: int):
     check_number(args.a_wave_extra_mmhg, "--a-wave-extra-mmhg", lo=0.0, hi=30.0, unit="mmHg")
     ends_cal = dv_calibrate.ends_calibration(args)
     cfg = CFDConfig(case=args.case, grid=args.grid, dv_cells=args.dv_cells, cycles=args.cycles, t_ramp=args.ramp,
-                    solver=args.solver, scheme=args.scheme, convection=args.convection, max_steps=args.steps,
+                    solver=args.solver, scheme=args.scheme, convection=args.convection, schur=args.schur,
+                    max_steps=args.steps,
                     wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
                     fields_every=fields_every, ivc_waveform=args.ivc_waveform or "",
                     A_wave_extra_mmHg=args.a_wave_extra_mmhg, wave_speed_table=args.wave_speed_table,

@@ -74,6 +74,7 @@ class CFDConfig:
     #                              "compressed", "direct", "krylov" (docs/threed.md, Flow solvers)
     scheme: str = "be"           # time levels: "be" (backward Euler) or "bdf2"
     convection: str = "implicit"  # "implicit" (iterated within a step) or "extrapolated" (a linear step)
+    schur: str = "pcd"           # krylov only: Schur approximation, "pcd" or "cc" (venosus.threed.schur)
     wave_speed_m_s: float | None = None
     wave_speed_table: str = ""   # folder of 'dv wall-static' tables (Zc(P) of the static analysis); "": tube model
     Rc_HeR_mmHg_s_ml: float | None = None  # None: Table 8.3; else the calibrated value of ``calibration``
@@ -89,6 +90,8 @@ class CFDConfig:
         if self.max_steps is not None and self.max_steps < 1:
             raise InputError(f"max_steps must be >= 1, got {self.max_steps}")
         choices.check(self.solver, self.scheme, self.convection)
+        if self.schur not in choices.SCHUR_CHOICES:
+            raise InputError(f"schur {self.schur!r}: expected one of {', '.join(choices.SCHUR_CHOICES)}")
         from venosus.threed.mesh import dv_resolved
 
         dv_resolved(self.grid, self.dv_cells)  # the grid and the DV cells checked at load time
@@ -152,7 +155,8 @@ def _setup(comm, cfg: CFDConfig) -> _Model:
 
     geom, calibration = mesh_mod.calibrated(comm, Bifurcation.from_case(cfg.case, **cfg.geometry))
     data, facts = mesh_mod.bifurcation_mesh(comm, geom, mesh_mod.dv_resolved(cfg.grid, cfg.dv_cells))
-    params = fluid.FluidParams(dt=cfg.dt, solver=cfg.solver, scheme=cfg.scheme, convection=cfg.convection)
+    params = fluid.FluidParams(dt=cfg.dt, solver=cfg.solver, scheme=cfg.scheme, convection=cfg.convection,
+                               schur=cfg.schur)
     # backflow stabilisation on all three faces: on Gamma_IUV it acts on the inflow (w.n < 0) and
     # adds rho/2 (u.n)^2 there (a total-pressure-like inlet, ~0.05 mmHg at the IUV velocities);
     # without it grid 1 diverged at t = 0.675 s (case 1), as the coarse pipe did at its inflow face

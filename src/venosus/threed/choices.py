@@ -27,6 +27,10 @@ def resolve(solver: str, dofs: int) -> str:
     return "compressed" if dofs >= AUTO_COMPRESSED_DOFS else "lagged"
 
 
+#: the ``krylov`` solver's Schur complement approximations (:mod:`venosus.threed.schur`): pressure
+#: convection-diffusion and Cahouet-Chabard
+SCHUR_CHOICES = ("pcd", "cc")
+
 SCHEMES = ("be", "bdf2")
 CONVECTION = ("implicit", "extrapolated")
 

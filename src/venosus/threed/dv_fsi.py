@@ -134,7 +134,8 @@ class DVFSI:
                              f"{mesh_mod.SOLID}); FSI needs the conforming wall mesh")
         fm, ff = split(data.mesh, data.cell_tags, data.facet_tags, mesh_mod.FLUID, keep=FLUID_FACETS)
         sm, sf = split(data.mesh, data.cell_tags, data.facet_tags, mesh_mod.SOLID, keep=SOLID_FACETS)
-        params = fluid.FluidParams(dt=cfg.dt, solver=cfg.solver, scheme=cfg.scheme, convection=cfg.convection)
+        params = fluid.FluidParams(dt=cfg.dt, solver=cfg.solver, scheme=cfg.scheme, convection=cfg.convection,
+                                   schur=cfg.schur)
         self.ns = ns = fluid.NavierStokes(fm, ff, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
                                           no_tangential=("IUV",))
         self.motion = MeshMotion(fm, ff, WALL, (), fluid=ns, sliding=tuple(FACES.values()))

@@ -43,7 +43,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed import choices, interface_solve, linsolve
+from venosus.threed import choices, interface_solve, linsolve, schur
 from venosus.threed.split_matrix import SplitMatrix
 
 
@@ -65,6 +65,7 @@ class FluidParams:
     jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
     refactor_every: int = 50  # lagged only: steps between factorisations at most
     lag_max_it: int = 40    # lagged only: refactorise after a solve that needed more GMRES iterations
+    schur: str = "pcd"      # krylov only: Schur complement approximation, "pcd" or "cc" (venosus.threed.schur)
     compression: float = 1e-4  # compressed only: block low-rank dropping tolerance of the factors (MUMPS CNTL(7))
     newton: bool = True     # implicit convection: Newton linearisation; False: Picard (Oseen)
     convection: str = "implicit"  # "implicit" (iterated to rtol) or "extrapolated" (w from the last two
@@ -72,6 +73,8 @@ class FluidParams:
 
     def __post_init__(self):
         choices.check(self.solver, self.scheme, self.convection)
+        if self.schur not in choices.SCHUR_CHOICES:
+            raise InputError(f"fluid parameter schur {self.schur!r}: expected one of {choices.SCHUR_CHOICES}")
         for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
             if getattr(self, name) < 1:
                 raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")
@@ -171,15 +174,14 @@ class NavierStokes:
         self.b = petsc.create_vector(W)
         self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it,
                                      params.compression)
-        self._schur = None
-        if params.solver == "krylov":  # pressure Laplacian (zero on the pressure faces) and mass
+        self._schur = None  # the krylov solver's Schur preconditioner, attached at the first solve
+        if params.solver == "krylov":
             face_facets = np.concatenate([facet_tags.find(t) for t in faces.values()])
-            p_dofs = fem.locate_dofs_topological((W.sub(1), self.Q), fdim, face_facets)
-            bc_p = fem.dirichletbc(fem.Function(self.Q), p_dofs, W.sub(1))
-            K = petsc.assemble_matrix(fem.form(ufl.inner(ufl.grad(p), ufl.grad(q)) * dx), bcs=[bc_p])
-            M = petsc.assemble_matrix(fem.form(p * q * dx))
-            K.assemble(), M.assemble()
-            self._schur = (K, M)
+            p_faces = fem.locate_dofs_topological(self.Q, fdim, face_facets)
+            self._schur = schur.SchurPreconditioner(
+                params.schur, self.Q, self._p_map, W, p_faces, w, params.rho, params.mu,
+                lambda: params.rho * float(self._alpha.value) / float(self.k_dt.value), params.quadrature_degree)
+        self._schur_attached = False
         self._flux = {k: fem.form(ufl.dot(self.u_k, n) * ds(t)) for k, t in faces.items()}
         self._parea = {k: fem.form(self.p_k * ds(t)) for k, t in faces.items()}
         self._area_form = {k: fem.form(fem.Constant(mesh, 1.0) * ds(t)) for k, t in faces.items()}
@@ -263,10 +265,9 @@ class NavierStokes:
         self.timers["assembly"] += time.perf_counter() - t0
 
     def _linear_solve(self, rhs: PETSc.Vec, x: PETSc.Vec, what: str) -> None:
-        if self._schur is not None:  # first solve: the Schur preconditioner needs the assembled A
-            linsolve.attach_schur(self.ksp, self.W, *self._schur, lambda: self.params.rho / self.k_dt.value,
-                                  self.params.mu)
-            self._schur = None
+        if self._schur is not None and not self._schur_attached:  # it needs the assembled A
+            linsolve.attach_schur(self.ksp, self._schur)
+            self._schur_attached = True
         t0 = time.perf_counter()
         guess = x.copy() if self._lag is not None and not self._lag.fresh else None
         self.ksp.solve(rhs, x)
@@ -391,6 +392,8 @@ class NavierStokes:
             else:
                 if krylov:
                     self.ksp.getPC().setReusePreconditioner(it > 1)
+                    if it == 1:
+                        self._schur.update()
                 if refresh:
                     self._refresh_jacobian()
                     refresh = not krylov

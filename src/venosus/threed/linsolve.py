@@ -22,13 +22,11 @@ Three interchangeable choices, all checked for convergence on every solve:
   ``nsc_`` (``-nsc_mat_mumps_cntl_7``, ``-nsc_pc_precision double`` ...), so that the single-precision
   default reaches no other solver.
 * ``"krylov"``: FGMRES right-preconditioned by a Schur-complement field split (lower factorisation):
-  the velocity block by block-Jacobi ILU(0) (one block per rank), the Schur complement ``S = -B A^-1 B^T`` by the
-  Cahouet-Chabard approximation of unsteady Stokes flow,
-  ``S^-1 ~ -(rho/dt K_p^-1 + mu M_p^-1)``, with the P1 pressure Laplacian ``K_p`` (zero on the
-  pressure faces, where the traction condition fixes the pressure level) by one GAMG cycle and the
-  pressure mass matrix ``M_p`` by its diagonal. The velocity preconditioner is built at the first
-  nonlinear iteration of a step and reused for the rest of the step; ``K_p`` and ``M_p`` are fixed.
-  Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
+  the velocity block by block-Jacobi ILU(0) (one block per rank), the Schur complement ``S = -B F^-1 B^T``
+  by pressure convection-diffusion (default) or Cahouet-Chabard (:mod:`venosus.threed.schur`), each
+  with one GAMG cycle on the pressure Laplacian. The velocity preconditioner (and the convection part
+  of the Schur one) is built at the first nonlinear iteration of a step and reused for the rest of the
+  step. Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
   mass term ``rho/dt`` (its condition number is about ``1 + mu dt / (rho h^2)``, i.e. small down
   to h ~ 0.1 mm), so ILU(0) is already spectrally good there; GAMG with its default Chebyshev/Jacobi
   smoother failed on this non-symmetric block (no convergence in 400 iterations on the Womersley
@@ -112,29 +110,6 @@ def _owned_is(W, sub: int, comm) -> PETSc.IS:
     return PETSc.IS().createGeneral(np.sort(owned + imap.local_range[0] * bs).astype(PETSc.IntType), comm=comm)
 
 
-class CahouetChabard:
-    """PETSc ``python`` preconditioner for the Schur complement: ``y = -(rho/dt K^-1 x + mu M^-1 x)``."""
-
-    def __init__(self, K: PETSc.Mat, M: PETSc.Mat, rho_dt, mu: float):
-        self.rho_dt, self.mu = rho_dt, mu
-        comm = K.getComm()
-        self.kK = PETSc.KSP().create(comm)
-        self.kK.setOperators(K)
-        self.kK.setType("preonly")
-        self.kK.getPC().setType("gamg")
-        self.kK.setOptionsPrefix("ns_cc_K_")
-        self.kK.setFromOptions()
-        self.diag = M.getDiagonal()
-        self.diag.reciprocal()
-        self.tmp = self.diag.duplicate()
-
-    def apply(self, pc, x, y):
-        self.kK.solve(x, y)
-        y.scale(-float(self.rho_dt()))
-        self.tmp.pointwiseMult(self.diag, x)
-        y.axpy(-self.mu, self.tmp)
-
-
 #: the options ``make_ksp`` put into the database itself (a user's option is never overwritten)
 _OURS: dict[str, str] = {}
 
@@ -183,15 +158,13 @@ def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: 
     return ksp
 
 
-def attach_schur(ksp: PETSc.KSP, W, K_full: PETSc.Mat, M_full: PETSc.Mat, rho_dt, mu: float) -> None:
-    """Set the Cahouet-Chabard preconditioner on the Schur split of an assembled ``krylov`` KSP.
-    ``K_full``/``M_full`` are assembled on ``W`` (only their pressure-pressure block is used)."""
+def attach_schur(ksp: PETSc.KSP, ctx) -> None:
+    """Put the Schur preconditioner ``ctx`` (a :class:`venosus.threed.schur.SchurPreconditioner`) on the
+    Schur split of an assembled ``krylov`` KSP."""
     ksp.setUp()
-    isp = _owned_is(W, 1, ksp.getComm())
-    K, M = K_full.createSubMatrix(isp, isp), M_full.createSubMatrix(isp, isp)
     sub = ksp.getPC().getFieldSplitSubKSP()[1]
     sub.setType("preonly")
     pc = sub.getPC()
     pc.setType("python")
-    pc.setPythonContext(CahouetChabard(K, M, rho_dt, mu))
+    pc.setPythonContext(ctx)
     sub.setUp()

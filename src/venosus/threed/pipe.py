@@ -131,14 +131,16 @@ def _solver(comm, case: PipeCase, params):
 
 
 def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 1e-8, max_steps: int = 100,
-               solver: str = "direct", scheme: str = "be", convection: str = "implicit") -> dict:
+               solver: str = "direct", scheme: str = "be", convection: str = "implicit",
+               schur: str = "pcd") -> dict:
     """March to the steady state; return the summary (computed, exact and relative errors)."""
     from dolfinx import la
 
     from venosus.errors import ConvergenceError
     from venosus.threed.fluid import FluidParams
 
-    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver, scheme=scheme, convection=convection)
+    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver, scheme=scheme, convection=convection,
+                         schur=schur)
     data, ns, end, mid = _solver(comm, case, params)
     change = np.inf
     for n in range(max_steps):
@@ -166,7 +168,8 @@ def run_steady(comm, case: PipeCase = PipeCase(), dt: float = 1.0, tol: float = 
 
 
 def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80, periods: float = 1.0,
-                  solver: str = "direct", scheme: str = "be", convection: str = "implicit") -> dict:
+                  solver: str = "direct", scheme: str = "be", convection: str = "implicit",
+                  schur: str = "pcd") -> dict:
     """Start from the exact periodic solution at t = 0 and integrate ``periods`` periods; compare
     Q, dp and h(t) with the exact ones, and the mid-section profile u(r) at the last step with the
     Womersley profile. ``err_h`` is the max-norm of h(t) - h_exact(t) relative to the mean of h_exact;
@@ -175,7 +178,8 @@ def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80,
     from venosus.threed.fluid import FluidParams
 
     dt = case.period / steps_per_period
-    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver, scheme=scheme, convection=convection)
+    params = FluidParams(rho=case.rho, mu=case.mu, dt=dt, solver=solver, scheme=scheme, convection=convection,
+                         schur=schur)
     data, ns, end, mid = _solver(comm, case, params)
     ns.u_n.interpolate(lambda x: np.vstack([womersley_profile(case, np.hypot(x[1], x[2]), 0.0),
                                             0 * x[0], 0 * x[0]]))

@@ -11,6 +11,8 @@ a step, ramp included) and ``peak_rss_MiB_per_rank`` come from the run's ``timin
 
     .venv/bin/python benchmarks/threed_speed.py --grids 1 2 --ranks 1 2 --solvers lagged direct --steps 12
     .venv/bin/python benchmarks/threed_speed.py --grids 1 --ranks 1 --convections implicit extrapolated
+    .venv/bin/python benchmarks/threed_speed.py --grids 2 3 --ranks 1 --solvers krylov --schurs pcd cc \
+        --schemes bdf2 --convections extrapolated
 
 Results go to ``benchmarks/results/threed_speed.json`` and a Markdown table on stdout.
 """
@@ -24,7 +26,7 @@ import subprocess
 import sys
 import tempfile
 
-from venosus.threed.choices import SOLVERS  # no DOLFINx
+from venosus.threed.choices import SCHUR_CHOICES, SOLVERS  # no DOLFINx
 
 BIN = pathlib.Path(sys.executable).parent
 
@@ -33,10 +35,10 @@ import json, sys
 from mpi4py import MPI
 from venosus.threed import cfd
 grid, solver, ramp, steps, out = int(sys.argv[1]), sys.argv[2], float(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
-scheme, convection = sys.argv[6], sys.argv[7]
+scheme, convection, schur = sys.argv[6], sys.argv[7], sys.argv[8]
 n_ramp = int(round(ramp / 5e-3))
 cfg = cfd.CFDConfig(case=1, grid=grid, cycles=1, t_ramp=ramp, solver=solver, fields_every=0,
-                    max_steps=n_ramp + steps, scheme=scheme, convection=convection)
+                    max_steps=n_ramp + steps, scheme=scheme, convection=convection, schur=schur)
 import pathlib
 res = cfd.run(MPI.COMM_WORLD, cfg, pathlib.Path(out), log=lambda m: None)
 if MPI.COMM_WORLD.rank == 0:
@@ -44,10 +46,10 @@ if MPI.COMM_WORLD.rank == 0:
 """
 
 
-def run_one(grid, ranks, solver, ramp, steps, timeout, scheme="be", convection="implicit"):
+def run_one(grid, ranks, solver, ramp, steps, timeout, scheme="be", convection="implicit", schur="pcd"):
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [str(BIN / "mpirun"), "-n", str(ranks), sys.executable, "-c", SCRIPT, str(grid), solver,
-               str(ramp), str(steps), tmp, scheme, convection]
+               str(ramp), str(steps), tmp, scheme, convection, schur]
         try:
             p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
         except subprocess.TimeoutExpired:
@@ -65,6 +67,8 @@ def main(argv=None):
     ap.add_argument("--solvers", nargs="+", default=["lagged"], choices=SOLVERS)
     ap.add_argument("--schemes", nargs="+", default=["be"], choices=("be", "bdf2"))
     ap.add_argument("--convections", nargs="+", default=["implicit"], choices=("implicit", "extrapolated"))
+    ap.add_argument("--schurs", nargs="+", default=["pcd"], choices=SCHUR_CHOICES,
+                    help="the krylov solver's Schur approximations (pcd, cc); the other solvers run once")
     ap.add_argument("--ramp", type=float, default=0.05)
     ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--timeout", type=float, default=3600)
@@ -74,10 +78,12 @@ def main(argv=None):
     print("| grid | cells | dofs | ranks | solver | scheme | convection | s/step | s/cycle (extrapolated) | "
           "it./step | GMRES it./step | factorisations | assembly / solve / factor. share | peak MiB/rank | setup s |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    configs = [(g, r, s, sc, cv) for g in args.grids for r in args.ranks for s in args.solvers
-               for sc in args.schemes for cv in args.convections]
-    for g, r, s, sc, cv in configs:
-        t = run_one(g, r, s, args.ramp, args.steps, args.timeout, sc, cv)
+    configs = [(g, r, s, sc, cv, sh) for g in args.grids for r in args.ranks for s in args.solvers
+               for sc in args.schemes for cv in args.convections
+               for sh in (args.schurs if s == "krylov" else ["pcd"])]
+    for g, r, s, sc, cv, sh in configs:
+        t = run_one(g, r, s, args.ramp, args.steps, args.timeout, sc, cv, sh)
+        s = f"krylov ({sh})" if s == "krylov" else s
         rows.append({"grid": g, "ranks": r, "solver": s, "scheme": sc, "convection": cv, "steps": args.steps, **t})
         if "error" in t:
             print(f"| {g} | | | {r} | {s} | {sc} | {cv} | failed: {t['error']} | | | | | | | |", flush=True)

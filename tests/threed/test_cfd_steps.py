@@ -58,3 +58,5 @@ def test_bad_config_values_are_refused():
         cfd.run(MPI.COMM_WORLD, cfd.CFDConfig(max_steps=3), pathlib.Path("never-written"))
     with pytest.raises(InputError, match="convection 'newton'"):
         cfd.CFDConfig(convection="newton")
+    with pytest.raises(InputError, match="schur 'lsc': expected one of pcd, cc"):
+        cfd.CFDConfig(schur="lsc")

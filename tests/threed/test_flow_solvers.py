@@ -142,11 +142,13 @@ def test_the_lag_rule_counts_the_iterations_beyond_the_fresh_solves():
     assert lag.solved(41, 0.1)                     # more than max_it, whatever the cost
 
 
-def test_auto_takes_the_compressed_lu_from_150k_unknowns(tube):
+def test_auto_takes_the_compressed_lu_from_150k_unknowns_and_the_krylov_split_from_1m(tube):
     from venosus.threed import choices
 
     assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS - 1) == "lagged"
     assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS) == "compressed"
+    assert choices.resolve("auto", choices.AUTO_KRYLOV_DOFS - 1) == "compressed"
+    assert choices.resolve("auto", choices.AUTO_KRYLOV_DOFS) == "krylov"
     assert choices.resolve("direct", 10**7) == "direct"          # an explicit choice is kept
     ns = _solver(tube, solver="auto")                              # the tube: about 10 k unknowns
     assert ns.dofs < choices.AUTO_COMPRESSED_DOFS and ns.params.solver == "lagged"

@@ -5,7 +5,8 @@ only inside the functions that need them.
   Tables 8.1 and 8.4) and its isthmus calibration
 - :mod:`venosus.threed.mesh`: gmsh meshes with tagged faces (grid levels 1-4, Table 8.5)
 - :mod:`venosus.threed.fluid`, :mod:`venosus.threed.linsolve`: P2-P1 Navier-Stokes, monolithic (lagged LU,
-  direct, Krylov); :mod:`venosus.threed.split_matrix`: constant matrix parts assembled once; :mod:`venosus.threed.choices`:
+  direct, Krylov); :mod:`venosus.threed.schur`: the Krylov split's Schur complement approximations (pressure
+  convection-diffusion, Cahouet-Chabard); :mod:`venosus.threed.split_matrix`: constant matrix parts assembled once; :mod:`venosus.threed.choices`:
   the solver and scheme names; :mod:`venosus.threed.interface_solve`: the implicit lumped-end coupling
 - :mod:`venosus.threed.coupling`, :mod:`venosus.threed.ends`: the implicit lumped ends (Table 8.3)
 - :mod:`venosus.threed.post`, :mod:`venosus.threed.report`: sections, and the Table 8.4 numbers

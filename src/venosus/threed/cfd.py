@@ -70,7 +70,7 @@ class CFDConfig:
     dt: float = INPUTS.time_step_ms * MS  # s (Sec. 8.2.2)
     ivc_waveform: str = ""       # CSV t_over_T,PW replacing the built-in IVC waveform (Eq. 8.22)
     A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
-    solver: str = "auto"         # lagged MUMPS LU, compressed above 150 k dofs (choices.resolve); or "lagged",
+    solver: str = "auto"         # lagged LU, compressed from 150 k dofs, krylov from 1 M (choices.resolve); or "lagged",
     #                              "compressed", "direct", "krylov" (docs/threed.md, Flow solvers)
     scheme: str = "be"           # time levels: "be" (backward Euler) or "bdf2"
     convection: str = "implicit"  # "implicit" (iterated within a step) or "extrapolated" (a linear step)
@@ -255,6 +255,7 @@ def _timing(comm, t_setup: float, t_run: float, sched: _Schedule, hist: History,
     return {"s_per_step": {"total": t_run / n_total, **split}, "peak_rss_MiB_per_rank": peak_rss_mib(comm),
             "solver": model.ns.params.solver, "scheme": model.ns.params.scheme,
             "convection": model.ns.params.convection,
+            "schur": model.ns.params.schur if model.ns.params.solver == "krylov" else None,
             "setup_s": t_setup, "run_s": t_run, "steps": n_total, "ranks": comm.size,
             "seconds_per_step": t_run / n_total, "seconds_per_cycle": t_run / n_total * n_cycle,
             "seconds_per_step_after_ramp": float(np.mean(after_ramp)),

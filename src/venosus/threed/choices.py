@@ -17,13 +17,20 @@ SOLVER_CHOICES = ("auto",) + SOLVERS
 #: other jobs: grid 2, 192 k dofs, 12.2 s per step and 1.7 GB against the lagged LU's 15.9 s and 2.7 GB;
 #: grid 3, 739 k dofs, 63 s and 6.6 GB against 111 s and 13.8 GB; docs/threed.md, Flow solvers)
 AUTO_COMPRESSED_DOFS = 150_000
+#: ... and ``krylov`` from this many on: the LU's fill grows faster than the unknowns (grid 4, 1.54 M
+#: dofs, projects to about 20 GB compressed), the Krylov split's memory like the unknowns (grid 3: 5.5 GB,
+#: its iterations per solve not growing from grid 2 to 3; docs/threed.md, Flow solvers)
+AUTO_KRYLOV_DOFS = 1_000_000
 
 
 def resolve(solver: str, dofs: int) -> str:
     """The solver a run uses: ``solver`` itself, or for ``auto`` the lagged LU below
-    :data:`AUTO_COMPRESSED_DOFS` unknowns and the compressed LU from there on."""
+    :data:`AUTO_COMPRESSED_DOFS` unknowns, the compressed LU up to :data:`AUTO_KRYLOV_DOFS` and the
+    Krylov field split from there on."""
     if solver != "auto":
         return solver
+    if dofs >= AUTO_KRYLOV_DOFS:
+        return "krylov"
     return "compressed" if dofs >= AUTO_COMPRESSED_DOFS else "lagged"
 
 

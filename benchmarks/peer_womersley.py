@@ -12,7 +12,9 @@ from the exact periodic Womersley state at t = 0.
   ``krylov`` and ``projection`` (those of them in ``venosus.threed.choices.SOLVERS``: the pressure
   correction ``projection`` was removed again in d3f91c1, and is skipped with a note where it is
   missing; it always extrapolates the convecting velocity), schemes ``be`` and ``bdf2`` (venosus'
-  BDF2 takes a backward-Euler first step), ``convection="implicit"``.
+  BDF2 takes a backward-Euler first step), ``convection="implicit"`` or, with ``--convections``, also
+  ``"extrapolated"`` (one linear system per step); ``krylov`` with its default Schur approximation
+  (pressure convection-diffusion).
 * **ambit-fe** (optional, ``pip install '.[peers]'``): its monolithic fluid + 0D problem
   (``problem_type "fluid_flow0d"``: incompressible Navier-Stokes, Newton with MUMPS on the whole
   velocity-pressure-multiplier system) on the same mesh, written to XDMF with its cell and facet tags.
@@ -46,7 +48,7 @@ they are set to ``AMBIT_RTOL`` (1e-5, venosus' ``FluidParams.rtol``) times the l
 velocity, pressure and multiplier vectors.
 
     .venv/bin/python benchmarks/peer_womersley.py [--h 0.5] [--steps-per-period 80] [--periods 1.0]
-        [--only venosus|ambit] [--solvers ...] [--schemes be bdf2] [--append]
+        [--only venosus|ambit] [--solvers ...] [--schemes be bdf2] [--convections implicit extrapolated] [--append]
         [--out benchmarks/results/peer_womersley.json]
 
 Results: a Markdown table on stdout and every row (with the histories' summary, the venosus commit
@@ -133,7 +135,8 @@ def _flow_classes():
     return classes
 
 
-def run_venosus(h_mm: float, spp: int, periods: float, solver: str, scheme: str) -> dict:
+def run_venosus(h_mm: float, spp: int, periods: float, solver: str, scheme: str,
+                convection: str = "implicit") -> dict:
     from mpi4py import MPI
 
     import venosus.threed  # noqa: F401  (before dolfinx)
@@ -160,7 +163,7 @@ def run_venosus(h_mm: float, spp: int, periods: float, solver: str, scheme: str)
 
     kw = {"solver": solver, "scheme": scheme}
     if "convection" in inspect.signature(pipe.run_womersley).parameters:
-        kw["convection"] = "implicit"
+        kw["convection"] = convection
     w0 = time.perf_counter()
     res = pipe.run_womersley(MPI.COMM_WORLD, case, spp, periods, **kw)
     total = time.perf_counter() - w0
@@ -396,7 +399,8 @@ def _ambit_split(log: str, nsteps: int) -> dict:
 # -- driver ----------------------------------------------------------------------------------------
 def _row(spec: dict) -> dict:
     if spec["code"] == "venosus":
-        return run_venosus(spec["h"], spec["spp"], spec["periods"], spec["solver"], spec["scheme"])
+        return run_venosus(spec["h"], spec["spp"], spec["periods"], spec["solver"], spec["scheme"],
+                           spec.get("convection", "implicit"))
     return run_ambit(spec["h"], spec["spp"], spec["periods"], spec["scheme"])
 
 
@@ -407,6 +411,8 @@ def run_row(spec: dict, timeout: float) -> dict:
 
 def _fmt(row: dict) -> str:
     name = {"venosus": "venosus", "ambit-fe": "ambit-fe"}[row["code"]]
+    if row.get("convection") == "extrapolated" and row["code"] == "venosus":
+        name += " (extrapolated convection)"
     if "error" in row:
         return f"| {name} | {row['solver']} | {row['scheme']} | | | failed: {row['error'][:160]} | | | | | |"
     it = row.get("iterations_per_step")
@@ -424,6 +430,8 @@ def main(argv=None) -> int:
     ap.add_argument("--solvers", nargs="+", default=None, choices=VENOSUS_SOLVERS,
                     help="venosus solvers (default: those of lagged, direct, krylov, projection this venosus has)")
     ap.add_argument("--schemes", nargs="+", default=list(SCHEMES), choices=SCHEMES)
+    ap.add_argument("--convections", nargs="+", default=["implicit"], choices=("implicit", "extrapolated"),
+                    help="venosus rows: the convection of each (default: implicit)")
     ap.add_argument("--timeout", type=float, default=3600, help="per row, s")
     ap.add_argument("--out", default=str(pathlib.Path(__file__).parent / "results" / "peer_womersley.json"))
     ap.add_argument("--append", action="store_true",
@@ -443,7 +451,8 @@ def main(argv=None) -> int:
         missing = [s for s in VENOSUS_SOLVERS if s not in SOLVERS and args.solvers is None]
         if missing:
             print(f"venosus has no solver {', '.join(missing)} (venosus.threed.choices.SOLVERS): not run", flush=True)
-        plan += [{"code": "venosus", "solver": s, "scheme": k, **base} for s in solvers for k in args.schemes]
+        plan += [{"code": "venosus", "solver": s, "scheme": k, "convection": c, **base}
+                 for s in solvers for k in args.schemes for c in args.convections]
     ambit = have_ambit()
     if args.only != "venosus":
         if ambit:
@@ -461,7 +470,8 @@ def main(argv=None) -> int:
     if args.append and out.exists():
         keys = (("h_mm", args.h), ("steps_per_period", args.steps_per_period), ("periods", args.periods))
         rows, commands, kept = appended(out, rows, lambda meta: all(meta.get(k) == v for k, v in keys),
-                                        lambda r: (r["code"], r["solver"], r["scheme"]))
+                                        lambda r: (r["code"], r["solver"], r["scheme"],
+                                                   r.get("convection", "implicit")))
         if kept is None:
             print(f"{out} is of another case: not appended to, overwritten")
         else:

@@ -33,7 +33,7 @@ def ns():
 
 
 def _mixed_pressure_blocks(ns, w):
-    """K (zero on the faces), the lumped M and N(w), assembled on the mixed space W and cut to its
+    """K (zero on the faces), the diagonal of M and N(w), assembled on the mixed space W and cut to its
     pressure dofs in the field split's order: the reference for the matrices built on Q."""
     import ufl
     from dolfinx import fem
@@ -55,11 +55,7 @@ def _mixed_pressure_blocks(ns, w):
         A.assemble()
         out.append(A.createSubMatrix(isp, isp))
     K, M, N = out
-    lumped = M.createVecLeft()
-    ones = M.createVecRight()
-    ones.set(1.0)
-    M.mult(ones, lumped)
-    return K, lumped, N
+    return K, M.getDiagonal(), N
 
 
 def _preconditioner(ns, kind, w):
@@ -83,7 +79,7 @@ def _swirl(ns):
 def test_the_pressure_matrices_built_on_q_are_the_field_splits_pressure_block(ns):
     w = _swirl(ns)
     pc = _preconditioner(ns, "pcd", w)
-    K, lumped, N = _mixed_pressure_blocks(ns, w)
+    K, mdiag, N = _mixed_pressure_blocks(ns, w)
     x = K.createVecRight()
     x.setArray(np.random.default_rng(1).standard_normal(x.getLocalSize()))
     for ours, ref in ((pc.K, K), (pc._N, N)):
@@ -92,7 +88,7 @@ def test_the_pressure_matrices_built_on_q_are_the_field_splits_pressure_block(ns
         assert b.norm() > 0
         a.axpy(-1.0, b)
         assert a.norm() < 1e-12 * b.norm()
-    minv = lumped.copy()
+    minv = mdiag.copy()
     minv.reciprocal()
     minv.axpy(-1.0, pc.minv)
     assert minv.norm() < 1e-12 * pc.minv.norm()
@@ -107,16 +103,16 @@ def test_pcd_is_cahouet_chabard_plus_the_convection_of_the_pressure(ns):
     pcd.apply(None, x, y_pcd)
     cc.apply(None, x, y_cc)
     # by hand: z = K^-1 x (the same GAMG cycle), y_cc = -(a z + mu M^-1 x), y_pcd - y_cc = -M^-1 N z
-    K, lumped, N = _mixed_pressure_blocks(ns, w)
+    K, mdiag, N = _mixed_pressure_blocks(ns, w)
     z, Nz, ref = x.duplicate(), x.duplicate(), x.duplicate()
     cc.kK.solve(x, z)
-    ref.pointwiseDivide(x, lumped)
+    ref.pointwiseDivide(x, mdiag)
     ref.scale(-CASE.mu)
     ref.axpy(-RHO_DT, z)
     ref.axpy(-1.0, y_cc)
     assert ref.norm() < 1e-12 * y_cc.norm()
     N.mult(z, Nz)
-    Nz.pointwiseDivide(Nz, lumped)
+    Nz.pointwiseDivide(Nz, mdiag)
     diff = y_pcd.copy()
     diff.axpy(-1.0, y_cc)
     assert Nz.norm() > 1e-3 * y_cc.norm()  # the convection is not negligible in this test

@@ -16,7 +16,8 @@ pressure matrices assembled on the collapsed pressure space ``Q``:
 
 ``K_p`` is the P1 Laplacian with ``p = 0`` on the pressure faces (the traction condition fixes the pressure
 level there), applied by one GAMG cycle (options prefix ``ns_cc_K_``); ``M_p^-1`` is the inverse of the
-lumped (row-sum) mass; ``N_p`` is re-assembled by :meth:`SchurPreconditioner.update` when the velocity block
+mass matrix's diagonal (the row-sum lumped mass, 2.5 times larger for P1, measured worse: the Stokes-like
+steady tube of ``dv pipe --steady`` then stalled in GMRES); ``N_p`` is re-assembled by :meth:`SchurPreconditioner.update` when the velocity block
 changes (zero rows and columns at the face dofs, where the approximation stays Cahouet-Chabard).
 
 The Schur split works on the pressure dofs of the mixed space ``W`` in their global order; the matrices
@@ -74,15 +75,12 @@ class SchurPreconditioner:
         K.destroy()
         mass = fem.form(p * q * dx)
         M = _assembled(mass, [], 1.0)
-        ones = M.createVecRight()
-        ones.set(1.0)
-        lumped = M.createVecLeft()
-        M.mult(ones, lumped)
+        diag = M.getDiagonal()
         M.destroy()
-        sub = lumped.getSubVector(perm)
+        sub = diag.getSubVector(perm)
         self.minv = sub.copy()  # W order
-        lumped.restoreSubVector(perm, sub)
-        lumped.destroy(), ones.destroy()
+        diag.restoreSubVector(perm, sub)
+        diag.destroy()
         self.minv.reciprocal()
         self.kK = PETSc.KSP().create(comm)
         self.kK.setOperators(self.K)

@@ -76,9 +76,7 @@ def _swirl(ns):
     return w
 
 
-def test_the_pressure_matrices_built_on_q_are_the_field_splits_pressure_block(ns):
-    w = _swirl(ns)
-    pc = _preconditioner(ns, "pcd", w)
+def _assert_blocks_match(ns, pc, w):
     K, mdiag, N = _mixed_pressure_blocks(ns, w)
     x = K.createVecRight()
     x.setArray(np.random.default_rng(1).standard_normal(x.getLocalSize()))
@@ -92,6 +90,43 @@ def test_the_pressure_matrices_built_on_q_are_the_field_splits_pressure_block(ns
     minv.reciprocal()
     minv.axpy(-1.0, pc.minv)
     assert minv.norm() < 1e-12 * pc.minv.norm()
+
+
+def test_the_pressure_matrices_built_on_q_are_the_field_splits_pressure_block(ns):
+    w = _swirl(ns)
+    pc = _preconditioner(ns, "pcd", w)
+    _assert_blocks_match(ns, pc, w)
+
+
+def test_an_update_follows_a_new_convecting_velocity_and_a_moved_mesh(ns):
+    w = _swirl(ns)
+    pc = _preconditioner(ns, "pcd", w)
+    minv_before = pc.minv.norm()
+    x = ns.mesh.geometry.x
+    try:
+        w.interpolate(lambda X: np.vstack([-0.2 + 10 * X[2], 30 * X[1], -5 * X[0]]))
+        x[:, 1:] *= 1.2  # the tube widened by 20 %: K_p and M_p change
+        pc.mesh_moved()
+        pc.update()
+        assert pc.updates == 2
+        assert pc.minv.norm() < 0.8 * minv_before  # the cells' volume grew by 1.44
+        _assert_blocks_match(ns, pc, w)
+    finally:
+        x[:, 1:] /= 1.2
+
+
+def test_the_schur_preconditioner_is_negative_definite_as_s_is(ns):
+    """S = -B F^-1 B^T is negative (semi-)definite for the symmetric part of F; so is Cahouet-Chabard's
+    -(a K^-1 + mu M^-1) with one symmetric GAMG cycle for K^-1: x . y < 0 for any x."""
+    from dolfinx import fem
+
+    cc = _preconditioner(ns, "cc", fem.Function(ns.V))
+    x = cc.K.createVecRight()
+    for seed in range(3):
+        x.setArray(np.random.default_rng(seed).standard_normal(x.getLocalSize()))
+        y = x.duplicate()
+        cc.apply(None, x, y)
+        assert x.dot(y) < 0
 
 
 def test_pcd_is_cahouet_chabard_plus_the_convection_of_the_pressure(ns):

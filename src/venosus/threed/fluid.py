@@ -85,6 +85,12 @@ class FluidParams:
                 raise InputError(f"fluid parameter {name} must be > 0, got {getattr(self, name)}")
 
 
+def _rho_dt(rho: float, alpha, k_dt):
+    """``alpha rho / dt`` of the current time level, read from the constants (no reference to the solver:
+    PETSc holds the Schur preconditioner that calls it)."""
+    return lambda: rho * float(alpha.value) / float(k_dt.value)
+
+
 class NavierStokes:
     """Rigid-or-moving-mesh incompressible flow with named pressure faces.
 
@@ -180,7 +186,7 @@ class NavierStokes:
             p_faces = fem.locate_dofs_topological(self.Q, fdim, face_facets)
             self._schur = schur.SchurPreconditioner(
                 params.schur, self.Q, self._p_map, W, p_faces, w, params.rho, params.mu,
-                lambda: params.rho * float(self._alpha.value) / float(self.k_dt.value), params.quadrature_degree)
+                _rho_dt(params.rho, self._alpha, self.k_dt), params.quadrature_degree)
         self._schur_attached = False
         self._flux = {k: fem.form(ufl.dot(self.u_k, n) * ds(t)) for k, t in faces.items()}
         self._parea = {k: fem.form(self.p_k * ds(t)) for k, t in faces.items()}
@@ -225,11 +231,13 @@ class NavierStokes:
     def mesh_moved(self) -> None:
         """After a move of ``mesh.geometry.x`` (ALE): re-assemble what was assembled once on the old
         geometry -- the constant matrix parts (viscous, divergence, mass), the face areas and the face
-        flux vectors. The forms assembled every iteration read the geometry anyway. Not updated: the
-        Krylov solver's pressure Laplacian and mass (a preconditioner only) and the face normals of
+        flux vectors; the Krylov solver's pressure Laplacian and mass at its next update. The forms
+        assembled every iteration read the geometry anyway. Not updated: the face normals of
         ``no_tangential`` (end faces, which the mesh motion keeps fixed)."""
         t0 = time.perf_counter()
         self._matrix.reassemble_constant()
+        if self._schur is not None:
+            self._schur.mesh_moved()
         self._area = {k: self._assemble(f) for k, f in self._area_form.items()}
         for k, f in self._fvec.items():
             with f.localForm() as loc:

@@ -18,7 +18,8 @@ pressure matrices assembled on the collapsed pressure space ``Q``:
 level there), applied by one GAMG cycle (options prefix ``ns_cc_K_``); ``M_p^-1`` is the inverse of the
 mass matrix's diagonal (the row-sum lumped mass, 2.5 times larger for P1, measured worse: the Stokes-like
 steady tube of ``dv pipe --steady`` then stalled in GMRES); ``N_p`` is re-assembled by :meth:`SchurPreconditioner.update` when the velocity block
-changes (zero rows and columns at the face dofs, where the approximation stays Cahouet-Chabard).
+changes (zero rows and columns at the face dofs, where the approximation stays Cahouet-Chabard), and
+``K_p``, ``M_p`` too after a mesh move (:meth:`SchurPreconditioner.mesh_moved`).
 
 The Schur split works on the pressure dofs of the mixed space ``W`` in their global order; the matrices
 assembled on ``Q`` are brought into that order by :func:`pressure_permutation` (``Q``'s own numbering
@@ -68,35 +69,57 @@ class SchurPreconditioner:
         comm = Q.mesh.comm
         p, q = ufl.TrialFunction(Q), ufl.TestFunction(Q)
         dx = ufl.Measure("dx", domain=Q.mesh, metadata={"quadrature_degree": quadrature_degree})
-        bc = fem.dirichletbc(fem.Function(Q), face_dofs)
-        self._perm = perm = pressure_permutation(W, Q, p_map, comm)
-        K = _assembled(fem.form(ufl.inner(ufl.grad(p), ufl.grad(q)) * dx), [bc], 1.0)
-        self.K = K.createSubMatrix(perm, perm)
-        K.destroy()
-        mass = fem.form(p * q * dx)
-        M = _assembled(mass, [], 1.0)
-        diag = M.getDiagonal()
-        M.destroy()
-        sub = diag.getSubVector(perm)
-        self.minv = sub.copy()  # W order
-        diag.restoreSubVector(perm, sub)
-        diag.destroy()
-        self.minv.reciprocal()
+        self._bc = [fem.dirichletbc(fem.Function(Q), face_dofs)]
+        self._perm = pressure_permutation(W, Q, p_map, comm)
+        self._k_form = fem.form(ufl.inner(ufl.grad(p), ufl.grad(q)) * dx)
+        self._m_form = fem.form(p * q * dx)
+        self.K = self.minv = None
         self.kK = PETSc.KSP().create(comm)
-        self.kK.setOperators(self.K)
         self.kK.setType("preonly")
         self.kK.getPC().setType("gamg")
         self.kK.setOptionsPrefix("ns_cc_K_")
+        self._geometry()
         self.kK.setFromOptions()
         self.z, self.tmp = self.minv.duplicate(), self.minv.duplicate()
-        self._bc, self._N, self._Nq = [bc], None, None
+        self._N = self._Nq = None
         if kind == "pcd":
             self._n_form = fem.form(rho * ufl.dot(w, ufl.grad(p)) * q * dx)
             self._Nq = petsc.create_matrix(self._n_form)
+        self._moved = False
         self.updates = 0
 
+    def _geometry(self) -> None:
+        """Assemble ``K_p`` and ``M_p^-1`` on the current geometry (in the field split's order)."""
+        perm = self._perm
+        K = _assembled(self._k_form, self._bc, 1.0)
+        if self.K is None:
+            self.K = K.createSubMatrix(perm, perm)
+        else:
+            K.createSubMatrix(perm, perm, submat=self.K)
+        K.destroy()
+        M = _assembled(self._m_form, [], 1.0)
+        diag = M.getDiagonal()
+        M.destroy()
+        sub = diag.getSubVector(perm)
+        if self.minv is None:
+            self.minv = sub.copy()
+        else:
+            sub.copy(self.minv)
+        diag.restoreSubVector(perm, sub)
+        diag.destroy()
+        self.minv.reciprocal()
+        self.kK.setOperators(self.K)  # (GAMG is set up again on the new K)
+
+    def mesh_moved(self) -> None:
+        """The mesh moved (ALE): ``K_p`` and ``M_p`` are assembled again at the next :meth:`update`."""
+        self._moved = True
+
     def update(self) -> None:
-        """Re-assemble the convection ``N_p(w)`` for the current ``w`` (``"pcd"``; nothing for ``"cc"``)."""
+        """At a new velocity preconditioner: ``K_p`` and ``M_p`` again if the mesh moved, and the
+        convection ``N_p(w)`` for the current ``w`` (``"pcd"``)."""
+        if self._moved:
+            self._geometry()
+            self._moved = False
         if self._Nq is None:
             return
         self._Nq.zeroEntries()
@@ -120,7 +143,7 @@ class SchurPreconditioner:
             y.axpy(1.0, self.tmp)
         y.scale(-1.0)
 
-    def destroy(self) -> None:
+    def destroy(self, pc=None) -> None:  # (petsc4py calls it with the PC when the PC is destroyed)
         for obj in (self.K, self.kK, self._N, self._Nq, self.minv, self.z, self.tmp, self._perm):
             if obj is not None:
                 obj.destroy()

@@ -28,7 +28,9 @@ Three interchangeable choices, all checked for convergence on every solve:
   of the Schur one) is built at the first nonlinear iteration of a step and reused for the rest of the
   step. Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
   mass term ``rho/dt`` (its condition number is about ``1 + mu dt / (rho h^2)``, i.e. small down
-  to h ~ 0.1 mm), so ILU(0) is already spectrally good there; GAMG with its default Chebyshev/Jacobi
+  to h ~ 0.1 mm), so ILU(0) is already spectrally good there (measured on the bifurcation, case 2, BDF2
+  with extrapolated convection: 33-36 iterations per solve from grid 1 to grid 4, 40 times the
+  unknowns; docs/threed.md); GAMG with its default Chebyshev/Jacobi
   smoother failed on this non-symmetric block (no convergence in 400 iterations on the Womersley
   tube, iteration counts growing step by step) -- it stays available as
   ``-ns_fieldsplit_u_pc_type gamg``.

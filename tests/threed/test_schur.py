@@ -129,14 +129,20 @@ def test_the_schur_preconditioner_is_negative_definite_as_s_is(ns):
         assert x.dot(y) < 0
 
 
-def test_pcd_is_cahouet_chabard_plus_the_convection_of_the_pressure(ns):
-    w = _swirl(ns)
+def _both_applied(ns, w, seed):
+    """x (random) and the pcd and cc preconditioners applied to it, for the convecting velocity w."""
     pcd, cc = _preconditioner(ns, "pcd", w), _preconditioner(ns, "cc", w)
     x = pcd.K.createVecRight()
-    x.setArray(np.random.default_rng(2).standard_normal(x.getLocalSize()))
+    x.setArray(np.random.default_rng(seed).standard_normal(x.getLocalSize()))
     y_pcd, y_cc = x.duplicate(), x.duplicate()
     pcd.apply(None, x, y_pcd)
     cc.apply(None, x, y_cc)
+    return cc, x, y_pcd, y_cc
+
+
+def test_pcd_is_cahouet_chabard_plus_the_convection_of_the_pressure(ns):
+    w = _swirl(ns)
+    cc, x, y_pcd, y_cc = _both_applied(ns, w, 2)
     # by hand: z = K^-1 x (the same GAMG cycle), y_cc = -(a z + mu M^-1 x), y_pcd - y_cc = -M^-1 N z
     K, mdiag, N = _mixed_pressure_blocks(ns, w)
     z, Nz, ref = x.duplicate(), x.duplicate(), x.duplicate()
@@ -158,13 +164,7 @@ def test_pcd_is_cahouet_chabard_plus_the_convection_of_the_pressure(ns):
 def test_without_convection_pcd_is_cahouet_chabard(ns):
     from dolfinx import fem
 
-    still = fem.Function(ns.V)
-    pcd, cc = _preconditioner(ns, "pcd", still), _preconditioner(ns, "cc", still)
-    x = pcd.K.createVecRight()
-    x.setArray(np.random.default_rng(3).standard_normal(x.getLocalSize()))
-    a, b = x.duplicate(), x.duplicate()
-    pcd.apply(None, x, a)
-    cc.apply(None, x, b)
+    _, _, a, b = _both_applied(ns, fem.Function(ns.V), 3)
     a.axpy(-1.0, b)
     assert a.norm() < 1e-14 * b.norm()
 

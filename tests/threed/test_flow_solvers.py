@@ -149,6 +149,9 @@ def test_auto_takes_the_compressed_lu_from_150k_unknowns_and_the_krylov_split_fr
     assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS) == "compressed"
     assert choices.resolve("auto", choices.AUTO_KRYLOV_DOFS - 1) == "compressed"
     assert choices.resolve("auto", choices.AUTO_KRYLOV_DOFS) == "krylov"
+    # with extrapolated convection the Krylov split already from AUTO_COMPRESSED_DOFS on
+    assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS - 1, "extrapolated") == "lagged"
+    assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS, "extrapolated") == "krylov"
     assert choices.resolve("direct", 10**7) == "direct"          # an explicit choice is kept
     ns = _solver(tube, solver="auto")                              # the tube: about 10 k unknowns
     assert ns.dofs < choices.AUTO_COMPRESSED_DOFS and ns.params.solver == "lagged"

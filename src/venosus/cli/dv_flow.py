@@ -37,7 +37,8 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
                    help="cardiac cycles after the ramp (0.43 s each; default: 3, as the thesis)")
     c.add_argument("--ramp", type=float, default=0.2, metavar="S", help="initialisation ramp (s; default: 0.2)")
     c.add_argument("--solver", choices=SOLVER_CHOICES, default="auto",
-                   help="auto (default): lagged below 150 k unknowns, compressed up to 1 M, krylov from there on; "
+                   help="auto (default): lagged below 150 k unknowns, compressed up to 1 M (krylov with "
+                        "--convection extrapolated), krylov from there on; "
                         "lagged: GMRES "
                         "preconditioned by a lagged MUMPS LU; compressed: the same with a single-precision "
                         "block-low-rank LU (half the memory, faster on fine grids); direct: LU every iteration; "

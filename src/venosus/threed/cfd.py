@@ -70,7 +70,8 @@ class CFDConfig:
     dt: float = INPUTS.time_step_ms * MS  # s (Sec. 8.2.2)
     ivc_waveform: str = ""       # CSV t_over_T,PW replacing the built-in IVC waveform (Eq. 8.22)
     A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
-    solver: str = "auto"         # lagged LU, compressed from 150 k dofs, krylov from 1 M (choices.resolve); or "lagged",
+    solver: str = "auto"         # lagged LU, compressed (extrapolated: krylov) from 150 k dofs, krylov from 1 M
+    #                              (choices.resolve); or "lagged",
     #                              "compressed", "direct", "krylov" (docs/threed.md, Flow solvers)
     scheme: str = "be"           # time levels: "be" (backward Euler) or "bdf2"
     convection: str = "implicit"  # "implicit" (iterated within a step) or "extrapolated" (a linear step)

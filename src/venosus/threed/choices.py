@@ -23,15 +23,20 @@ AUTO_COMPRESSED_DOFS = 150_000
 AUTO_KRYLOV_DOFS = 1_000_000
 
 
-def resolve(solver: str, dofs: int) -> str:
+def resolve(solver: str, dofs: int, convection: str = "implicit") -> str:
     """The solver a run uses: ``solver`` itself, or for ``auto`` the lagged LU below
-    :data:`AUTO_COMPRESSED_DOFS` unknowns, the compressed LU up to :data:`AUTO_KRYLOV_DOFS` and the
-    Krylov field split from there on."""
+    :data:`AUTO_COMPRESSED_DOFS` unknowns and the Krylov split from :data:`AUTO_KRYLOV_DOFS` on; in
+    between the compressed LU, or with ``extrapolated`` convection (one linear system per step) the
+    Krylov split (measured with BDF2: grid 2, a cycle in 370 s against the lagged LU's 511 s; grid 3, 22.4 s
+    per step against the compressed LU's 49.8 s; with implicit Newton convection it needs twice the
+    iterations and the LUs are faster)."""
     if solver != "auto":
         return solver
     if dofs >= AUTO_KRYLOV_DOFS:
         return "krylov"
-    return "compressed" if dofs >= AUTO_COMPRESSED_DOFS else "lagged"
+    if dofs >= AUTO_COMPRESSED_DOFS:
+        return "krylov" if convection == "extrapolated" else "compressed"
+    return "lagged"
 
 
 #: the ``krylov`` solver's Schur complement approximations (:mod:`venosus.threed.schur`): pressure

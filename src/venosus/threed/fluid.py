@@ -109,7 +109,7 @@ class NavierStokes:
         el_p = basix.ufl.element("Lagrange", mesh.basix_cell(), 1)
         self.W = W = fem.functionspace(mesh, basix.ufl.mixed_element([el_u, el_p]))
         if params.solver == "auto":  # the solver for this many unknowns (choices.resolve)
-            params = replace(params, solver=choices.resolve("auto", self.dofs))
+            params = replace(params, solver=choices.resolve("auto", self.dofs, params.convection))
             self.params = params
         self.V, self._v_map = W.sub(0).collapse()
         self.Q, self._p_map = W.sub(1).collapse()

@@ -90,9 +90,7 @@ class CFDConfig:
             raise InputError(f"cycles must be >= 1, got {self.cycles}")
         if self.max_steps is not None and self.max_steps < 1:
             raise InputError(f"max_steps must be >= 1, got {self.max_steps}")
-        choices.check(self.solver, self.scheme, self.convection)
-        if self.schur not in choices.SCHUR_CHOICES:
-            raise InputError(f"schur {self.schur!r}: expected one of {', '.join(choices.SCHUR_CHOICES)}")
+        choices.check(self.solver, self.scheme, self.convection, self.schur)
         from venosus.threed.mesh import dv_resolved
 
         dv_resolved(self.grid, self.dv_cells)  # the grid and the DV cells checked at load time

@@ -47,11 +47,12 @@ SCHEMES = ("be", "bdf2")
 CONVECTION = ("implicit", "extrapolated")
 
 
-def check(solver: str, scheme: str, convection: str) -> None:
-    """Raise :class:`~venosus.errors.InputError` naming the first unknown solver, scheme or convection."""
+def check(solver: str, scheme: str, convection: str, schur: str = "pcd") -> None:
+    """Raise :class:`~venosus.errors.InputError` naming the first unknown solver, scheme, convection or
+    Schur approximation."""
     from venosus.errors import InputError
 
     for what, value, known in (("solver", solver, SOLVER_CHOICES), ("time scheme", scheme, SCHEMES),
-                               ("convection", convection, CONVECTION)):
+                               ("convection", convection, CONVECTION), ("schur", schur, SCHUR_CHOICES)):
         if value not in known:
             raise InputError(f"{what} {value!r}: expected one of {', '.join(known)}")

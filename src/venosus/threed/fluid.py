@@ -72,9 +72,7 @@ class FluidParams:
     #                               levels: one matrix per step, the iterations only close the lumped coupling)
 
     def __post_init__(self):
-        choices.check(self.solver, self.scheme, self.convection)
-        if self.schur not in choices.SCHUR_CHOICES:
-            raise InputError(f"fluid parameter schur {self.schur!r}: expected one of {choices.SCHUR_CHOICES}")
+        choices.check(self.solver, self.scheme, self.convection, self.schur)
         for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
             if getattr(self, name) < 1:
                 raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")

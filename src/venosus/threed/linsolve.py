@@ -1,6 +1,6 @@
 """Linear solvers for the P2-P1 Navier-Stokes (Oseen/Newton) systems of :mod:`venosus.threed.fluid`.
 
-Three interchangeable choices, all checked for convergence on every solve:
+Four interchangeable choices, all checked for convergence on every solve:
 
 * ``"direct"``: MUMPS LU of every matrix. Exact and robust, but its cost grows steeply with the grid
   (see ``shared/notes/3d-stack-probes.md``): on grid 2 (193 k dofs) one factorisation takes 8.6 s

@@ -156,3 +156,18 @@ def test_auto_takes_the_compressed_lu_from_150k_unknowns_and_the_krylov_split_fr
     ns = _solver(tube, solver="auto")                              # the tube: about 10 k unknowns
     assert ns.dofs < choices.AUTO_COMPRESSED_DOFS and ns.params.solver == "lagged"
     assert ns.ksp.getOptionsPrefix() == "ns_"
+
+
+def test_the_krylov_solver_closes_a_linear_lumped_end_within_its_one_solve():
+    """The Krylov solver has the lumped ends in its operator (venosus.threed.end_operator): with
+    extrapolated convection and the tube's linear resistance outlet (no Zc(P*)) every step is one
+    linear solve, and the flow and pressure drop are the lagged LU's, whose interface iteration
+    closes the same coupling by Newton steps (two or more solves per step)."""
+    kw = {"scheme": "bdf2", "convection": "extrapolated", "periods": 0.25}
+    krylov = _womersley(40, solver="krylov", **kw)
+    lagged = _womersley(40, solver="lagged", **kw)
+    assert krylov["history"]["iterations"] == [1] * len(krylov["history"]["iterations"])
+    assert min(lagged["history"]["iterations"]) >= 2
+    assert np.allclose(krylov["history"]["dp_Pa"], lagged["history"]["dp_Pa"], rtol=1e-5)
+    for key in ("err_Q", "err_dp", "err_h"):
+        assert krylov[key] == pytest.approx(lagged[key], rel=1e-3, abs=1e-6)

@@ -23,10 +23,16 @@ face pressures then solve the 3 x 3 system ``(I - diag(b) G) P = a + diag(b) (Q0
 step on the interface, exact when ``G`` is current; when ``a, b`` depend on ``P*`` through
 ``Zc(P*)``, their finite-difference derivative, with ``P* ~ P``, joins the Jacobian; the direct solver refreshes ``G`` every
 iteration from its factorisation, the lagged-LU solver with each new factorisation (``y_i`` by one
-back-substitution), the Krylov solver every ``jacobian_every`` steps: the latter two make it an
-interface quasi-Newton method, which changes the path, not the converged answer). A step has converged when the relative velocity update and the
-relative interface residual ``P - (a + b Q)`` are below ``rtol``; otherwise
-:class:`~venosus.errors.ConvergenceError`. Linear solvers: :mod:`venosus.threed.linsolve`.
+back-substitution): the latter makes it an interface quasi-Newton method, which changes the path, not
+the converged answer). The Krylov solver instead has the ends in its operator: each linear solve is
+of ``A + U diag(b~) F^T`` with the face laws linearised about the latest iterate
+(:mod:`venosus.threed.end_operator`, :func:`venosus.threed.interface_solve.linearised`), so a linear
+step with linear ends is one solve; its ``y_i`` (every ``jacobian_every`` steps) serve its
+preconditioner and the interface Newton steps that the ends' ``Zc(P*)`` may still need. A step has
+converged when the relative velocity update and the relative interface residual ``P - (a + b Q)`` are
+below ``rtol`` (with extrapolated convection, where the step is linear, the interface residual
+alone); otherwise :class:`~venosus.errors.ConvergenceError`. Linear solvers:
+:mod:`venosus.threed.linsolve`.
 """
 
 from __future__ import annotations
@@ -44,6 +50,7 @@ from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed import choices, interface_solve, linsolve, schur
+from venosus.threed.end_operator import EndOperator, Woodbury
 from venosus.threed.split_matrix import SplitMatrix
 
 
@@ -62,9 +69,9 @@ class FluidParams:
     scheme: str = "be"      # time levels: "be" (backward Euler) or "bdf2" (second order)
     ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
     ksp_max_it: int = 400   # lagged and Krylov
-    jacobian_every: int = 10  # Krylov only: steps between refreshes of the interface Jacobian G
     refactor_every: int = 50  # lagged only: steps between factorisations at most
     lag_max_it: int = 40    # lagged only: refactorise after a solve that needed more GMRES iterations
+    jacobian_every: int = 10  # krylov only: steps between refreshes of the unit-pressure responses
     schur: str = "pcd"      # krylov only: Schur complement approximation, "pcd" or "cc" (venosus.threed.schur)
     compression: float = 1e-4  # compressed only: block low-rank dropping tolerance of the factors (MUMPS CNTL(7))
     newton: bool = True     # implicit convection: Newton linearisation; False: Picard (Oseen)
@@ -81,6 +88,15 @@ class FluidParams:
         for name in ("rho", "mu", "dt", "rtol", "ksp_rtol"):
             if not getattr(self, name) > 0:
                 raise InputError(f"fluid parameter {name} must be > 0, got {getattr(self, name)}")
+
+
+#: krylov with extrapolated convection: Newton steps of the interface along the unit-pressure responses
+#: before a step solves again (a choice: the ends' Zc(P*) needs one or two)
+CORRECTIONS = 3
+#: krylov: relative tolerance of the unit-pressure responses (a choice: they serve the preconditioner and
+#: the interface corrections, whose steps are ~1e-5 of the pressures, so 1e-4 puts their error on the
+#: solution near 1e-9, below that of the solves, ``ksp_rtol``)
+RESPONSE_RTOL = 1e-4
 
 
 def _rho_dt(rho: float, alpha, k_dt):
@@ -197,6 +213,20 @@ class NavierStokes:
             f.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
             self._fvec[k] = f
         self._y = {k: self.b.duplicate() for k in faces}
+        for y in self._y.values():
+            y.set(0.0)
+        # the Krylov solver takes the lumped ends into its operator (venosus.threed.end_operator)
+        self._endop = None
+        if params.solver == "krylov":
+            self._endop = EndOperator(self.A, [self._fvec[k] for k in faces], self.bcs)
+            self._split_pc = self.ksp.getPC()  # the field split on A, inside the Woodbury correction
+            self._woodbury = Woodbury(self._split_pc, self._endop)
+            outer = PETSc.PC().create(comm)
+            outer.setType("python")
+            outer.setPythonContext(self._woodbury)
+            self.ksp.setPC(outer)
+            self.ksp.setOperators(self._endop.mat, self.A)
+            self._split_pc.setOperators(self.A, self.A)
         self._G = None
         self._steps_since_G = 0
         self._refactor = True  # lagged LU: factorise at the next iteration
@@ -242,6 +272,8 @@ class NavierStokes:
                 loc.set(0)
             petsc.assemble_vector(f, self._fvec_form[k])
             f.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
+        if self._endop is not None:
+            self._endop.set_vectors([self._fvec[k] for k in self.faces])
         self.timers["assembly"] += time.perf_counter() - t0
 
     # -- face quantities (Eq. 8.18) ------------------------------------------------------------
@@ -271,9 +303,6 @@ class NavierStokes:
         self.timers["assembly"] += time.perf_counter() - t0
 
     def _linear_solve(self, rhs: PETSc.Vec, x: PETSc.Vec, what: str) -> None:
-        if self._schur is not None and not self._schur_attached:  # it needs the assembled A
-            linsolve.attach_schur(self.ksp, self._schur)
-            self._schur_attached = True
         t0 = time.perf_counter()
         guess = x.copy() if self._lag is not None and not self._lag.fresh else None
         self.ksp.solve(rhs, x)
@@ -380,29 +409,41 @@ class NavierStokes:
             self.u_k.x.array[:] = guess[0]
             P = np.asarray(guess[1], dtype=float).copy()
         self.linear_iterations = 0
-        refresh = (not krylov or self._G is None or self._steps_since_G >= prm.jacobian_every
-                   or self.last_iterations > 6)
+        if krylov:  # linearised about the solution w_h holds (the last level's): its own face pressures
+            it, P = self._iterate_in_operator(ends, names, np.array([self.face_pressure[k] for k in names]))
+        else:
+            it, P = self._iterate_interface(ends, names, P)
+        self._u_nm1 = self.u_n.x.array.copy()
+        self._dt_old = dt_now
+        self._P_nm1 = np.array([self.face_pressure[k] for k in names], dtype=float)
+        self.face_pressure = dict(zip(names, P.tolist()))
+        self._steps_since_G += 1
+        self.u_n.x.array[:] = self.u_k.x.array
+        self.t += float(self.k_dt.value)
+        self.last_iterations = it
+        return it
+
+    def _iterate_interface(self, ends: Callable, names: list, P: np.ndarray) -> tuple[int, np.ndarray]:
+        """The LU solvers' iteration of a step: linear solves for the face pressures ``P``, each followed by a
+        Newton step of the interface on ``G`` (the module docstring). Returns (iterations, P)."""
+        prm = self.params
+        lagged = prm.solver in choices.LAGGED
+        refresh = True
         if lagged and (self._G is None or self._steps_since_G >= prm.refactor_every):
             self._refactor = True
         res_u = res_c = np.inf
         for it in range(1, prm.max_iter + 1):
             if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
                 self._assemble_matrix()
-            elif not krylov:
+            else:
                 refresh = False  # G of this matrix is known
             if lagged:
                 if self._refactor:
                     self._factorise()
                 elif self._extrapolated and it == 1:  # the step's matrix is final: its exact G (GMRES)
                     self._refresh_jacobian()
-            else:
-                if krylov:
-                    self.ksp.getPC().setReusePreconditioner(it > 1)
-                    if it == 1:
-                        self._schur.update()
-                if refresh:
-                    self._refresh_jacobian()
-                    refresh = not krylov
+            elif refresh:  # direct: G of every new matrix
+                self._refresh_jacobian()
             u_old = self.u_k.x.petsc_vec.copy()
             for k, val in zip(names, P):
                 self.P[k].value = val
@@ -432,13 +473,118 @@ class NavierStokes:
                 f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
                 f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
                 iterations=prm.max_iter, residual=max(res_u, res_c))
-        self._u_nm1 = self.u_n.x.array.copy()
-        self._dt_old = dt_now
-        self._P_nm1 = np.array([self.face_pressure[k] for k in names], dtype=float)
-        self.face_pressure = dict(zip(names, P.tolist()))
-        self._steps_since_G += 1
-        self.u_n.x.array[:] = self.u_k.x.array
-        self.t += float(self.k_dt.value)
-        self.last_iterations = it
-        return it
+        return it, P
 
+    def _iterate_in_operator(self, ends: Callable, names: list, P: np.ndarray) -> tuple[int, np.ndarray]:
+        """The Krylov solver's iteration of a step: every linear solve has the lumped ends in its operator
+        (:mod:`venosus.threed.end_operator`), linearised about the latest iterate -- face pressures ``P``
+        (at the first iteration those of the last level, whose solution ``w_h`` holds), flows and mean
+        pressures (:func:`~venosus.threed.interface_solve.linearised`) -- so the face pressures come
+        with the solve. With extrapolated convection the step is one linear problem: it has converged when
+        the interface residual is below ``rtol``, after at most :data:`CORRECTIONS` Newton steps of the
+        interface along the unit-pressure responses (the ends' ``Zc(P*)``; no further solve unless they
+        do not suffice); with implicit convection also the relative velocity update. Returns
+        (iterations, P)."""
+        prm = self.params
+        x = self.w_h.x.petsc_vec
+        res_u = res_c = np.inf
+        for it in range(1, prm.max_iter + 1):
+            if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
+                self._assemble_matrix()
+            if it == 1:  # the step's preconditioner, kept for its later iterations
+                t0 = time.perf_counter()
+                if not self._schur_attached:  # it needs the assembled A
+                    linsolve.attach_schur(self._split_pc, self._schur)
+                    self._schur_attached = True
+                self._schur.update()
+                self._woodbury.rebuild()
+                self.timers["solve"] += time.perf_counter() - t0
+                if self._G is None or self._steps_since_G >= prm.jacobian_every:
+                    self._krylov_responses()
+                self._response_errors()
+            t0 = time.perf_counter()
+            Q = np.array([self._fvec[k].dot(x) for k in names])
+            a, b = interface_solve.linearised(ends, names, P, Q, [self.mean_pressure(k) for k in names])
+            self._endop.set_slopes(b)
+            for k, val in zip(names, a):
+                self.P[k].value = val
+            self.timers["coupling"] += time.perf_counter() - t0
+            u_old = self.u_k.x.petsc_vec.copy()
+            self._solve_rhs()
+            self._split()
+            t0 = time.perf_counter()
+            P = a + b * np.array([self._fvec[k].dot(x) for k in names])
+            P, res_c = self._correct(ends, names, P, CORRECTIONS if self._extrapolated else 0)
+            self.timers["coupling"] += time.perf_counter() - t0
+            u_old.axpy(-1.0, self.u_k.x.petsc_vec)
+            res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
+            u_old.destroy()
+            if not (np.isfinite(res_u) and np.isfinite(res_c)):
+                raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
+                                       residual=float("nan"))
+            if res_c < prm.rtol and (self._extrapolated or (it > 1 and res_u < prm.rtol)):
+                return it, P
+        raise ConvergenceError(
+            f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
+            f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
+            iterations=prm.max_iter, residual=max(res_u, res_c))
+
+    def _response_errors(self) -> None:
+        """``e_k = |A y_k + U_k|``: how far each unit-pressure response is from one of the current matrix
+        (responses are kept for several steps), the price of a move along it (:meth:`_correct`)."""
+        r = self.b.duplicate()
+        self._y_err = []
+        for k, u in zip(self.faces, self._endop.ucols):
+            self.A.mult(self._y[k], r)
+            r.axpy(1.0, u)
+            self._y_err.append(r.norm())
+        r.destroy()
+
+    def _correct(self, ends: Callable, names: list, P: np.ndarray, steps: int) -> tuple[np.ndarray, float]:
+        """The relative interface residual of the current solution at face pressures ``P``, after up to
+        ``steps`` Newton steps of the interface that move the solution along the unit-pressure responses
+        (``x += dP_k y_k``). Such a move adds at most ``sum |dP_k| e_k`` to the residual of the linear
+        system (:meth:`_response_errors`), so the moves stop before their sum would exceed what the solve
+        itself left, ``ksp_rtol |b|``: the solution stays one of the linear system to the solver's
+        tolerance, and a step whose interface is not closed by then solves again. Returns (P, relative
+        residual)."""
+        x = self.w_h.x.petsc_vec
+        budget = self.params.ksp_rtol * self.b.norm()
+        for n in range(steps + 1):
+            Q = np.array([self._fvec[k].dot(x) for k in names])
+            P3 = {k: self.mean_pressure(k) for k in names}
+            dP, r = interface_solve.newton_update(ends, names, P, Q, self._G, P3)
+            res = float(np.max(np.abs(r))) / interface_solve.residual_scale(P)
+            cost = float(np.dot(np.abs(dP), self._y_err))
+            if res < self.params.rtol or n == steps or cost > budget:
+                return P, res
+            budget -= cost
+            for k, d in zip(names, dP):
+                x.axpy(d, self._y[k])
+            P = P + dP
+            self._split()
+        raise AssertionError("unreachable")
+
+    def _krylov_responses(self) -> None:
+        """Krylov: the unit-pressure responses ``y_k`` of ``A`` alone (the solver's own FGMRES with the face
+        slopes at zero, so that the operator is ``A`` and the correction is off; from the previous
+        responses), their ``G``, and the Woodbury correction built on them."""
+        t0 = time.perf_counter()
+        self._endop.set_slopes(np.zeros(len(self.faces)))
+        self.ksp.setTolerances(rtol=RESPONSE_RTOL)
+        rhs = self.b.duplicate()
+        try:
+            for k, u in zip(self.faces, self._endop.ucols):
+                u.copy(rhs)
+                rhs.scale(-1.0)
+                self.ksp.solve(rhs, self._y[k])
+                self.linear_iterations += linsolve.check(
+                    self.ksp, f"t = {self.t:.4f} s: unit-pressure response of face {k} (krylov)")
+        finally:
+            self.ksp.setTolerances(rtol=self.params.ksp_rtol)
+            rhs.destroy()
+        names = list(self.faces)
+        self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
+        self._woodbury.set_responses([self._y[k] for k in names], self._G)
+        self._steps_since_G = 0
+        self.timers["solve"] += time.perf_counter() - t0

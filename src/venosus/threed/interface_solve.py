@@ -65,3 +65,23 @@ def solve(ends: Callable, names: list, P0: np.ndarray, Q0: np.ndarray, G: np.nda
         P = P + dP
     raise ConvergenceError(f"{where}lumped-end coupling did not converge in {max_iter} Newton iterations "
                            f"(relative residual {res:.2e}, tol {rtol:.0e})", iterations=max_iter, residual=res)
+
+
+def linearised(ends: Callable, names: list, P: np.ndarray, Q: np.ndarray,
+               P3: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The face laws ``P = a~ + b~ Q`` with their dependence on the mean face pressures ``P*`` taken in.
+    With ``T(P*) = a(P*) + b(P*) Q`` and ``P* - P`` held (as in :func:`newton_update`), the linearisation
+    about the current iterate -- applied pressures ``P`` (Pa), flows ``Q`` (m^3/s), mean pressures
+    ``P3`` (Pa) -- is ``P' = T(P3) + T' (P' - P)``: ``a~ = (a - T' P) / (1 - T')``, ``b~ = b / (1 - T')``,
+    with ``a, b, T'`` at ``P3``. Exact for a law that does not depend on ``P*``; otherwise one Newton step
+    of the interface residual, whose root it keeps (``P' = P`` there). Returns ``(a~, b~)``."""
+    P, P3 = np.asarray(P, dtype=float), np.asarray(P3, dtype=float)
+    Qd = dict(zip(names, Q))
+    coef = ends(Qd, dict(zip(names, P3)))
+    a, b = (np.array([coef[k][i] for k in names], dtype=float) for i in (0, 1))
+    eps = FD_STEP * max(float(np.max(np.abs(P3))), 1.0)
+    coef_e = ends(Qd, dict(zip(names, P3 + eps)))
+    dT = np.array([(coef_e[k][0] - coef[k][0]) + (coef_e[k][1] - coef[k][1]) * q
+                   for k, q in zip(names, Q)]) / eps
+    return (a - dT * P) / (1.0 - dT), b / (1.0 - dT)
+

@@ -26,7 +26,8 @@ Four interchangeable choices, all checked for convergence on every solve:
   by pressure convection-diffusion (default) or Cahouet-Chabard (:mod:`venosus.threed.schur`), each
   with one GAMG cycle on the pressure Laplacian. The velocity preconditioner (and the convection part
   of the Schur one) is built at the first nonlinear iteration of a step and reused for the rest of the
-  step. Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
+  step. :class:`~venosus.threed.fluid.NavierStokes` gives it the lumped ends inside the operator
+  (``A + U diag(b) F^T``, :mod:`venosus.threed.end_operator`) with a Woodbury correction of the split. Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
   mass term ``rho/dt`` (its condition number is about ``1 + mu dt / (rho h^2)``, i.e. small down
   to h ~ 0.1 mm), so ILU(0) is already spectrally good there (measured on the bifurcation, case 2, BDF2
   with extrapolated convection: 33-36 iterations per solve from grid 1 to grid 4, 40 times the
@@ -160,11 +161,11 @@ def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: 
     return ksp
 
 
-def attach_schur(ksp: PETSc.KSP, ctx) -> None:
+def attach_schur(pc: PETSc.PC, ctx) -> None:
     """Put the Schur preconditioner ``ctx`` (a :class:`venosus.threed.schur.SchurPreconditioner`) on the
-    Schur split of an assembled ``krylov`` KSP."""
-    ksp.setUp()
-    sub = ksp.getPC().getFieldSplitSubKSP()[1]
+    Schur split of the field split ``pc`` of a ``krylov`` KSP, its matrix assembled."""
+    pc.setUp()
+    sub = pc.getFieldSplitSubKSP()[1]
     sub.setType("preonly")
     pc = sub.getPC()
     pc.setType("python")

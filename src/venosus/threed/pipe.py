@@ -188,11 +188,11 @@ def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80,
     p_in0 = case.P_in  # P_in(0): the exact pressure is linear along the tube (no convection)
     ns.p_k.interpolate(lambda x: p_in0 - dp0 * x[0] / case.L)
     ns.face_pressure = {"in": p_in0, "out": p_in0 - float(dp0)}
-    t, Q, dp, h = [], [], [], []
+    t, Q, dp, h, its = [], [], [], [], []
     for n in range(int(round(periods * steps_per_period))):
         t_new = ns.t + dt
         p_in = case.P_in + case.P1 * np.sin(case.omega * t_new)
-        ns.step(lambda Qf, P3: {"in": (p_in, 0.0), "out": end.coefficients(t_new, dt)})
+        its.append(ns.step(lambda Qf, P3: {"in": (p_in, 0.0), "out": end.coefficients(t_new, dt)}))
         end.accept(ns.flow("out"), t_new, dt)
         m = mid.measure(ns.u_n)
         t.append(ns.t), Q.append(m["Q"]), h.append(m["h"])
@@ -213,4 +213,4 @@ def run_womersley(comm, case: PipeCase = PipeCase(), steps_per_period: int = 80,
             "err_dp": float(np.max(np.abs(dp - dpe)) / (np.max(dpe) - np.min(dpe))),
             "err_Q": float(np.max(np.abs(Q - qe)) / (np.max(qe) - np.min(qe))),
             "history": {"t_s": t.tolist(), "h": h.tolist(), "h_exact": he.tolist(),
-                        "dp_Pa": dp.tolist(), "dp_exact_Pa": dpe.tolist()}}
+                        "dp_Pa": dp.tolist(), "dp_exact_Pa": dpe.tolist(), "iterations": its}}

@@ -237,6 +237,7 @@ class NavierStokes:
         self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver in choices.LAGGED else None
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
+        self._delta_n = None  # krylov: the faces' P* - P at the last level (Pa)
         self._dt_old = None
         self.t = 0.0
         self.last_iterations = 0
@@ -410,7 +411,7 @@ class NavierStokes:
             P = np.asarray(guess[1], dtype=float).copy()
         self.linear_iterations = 0
         if krylov:  # linearised about the solution w_h holds (the last level's): its own face pressures
-            it, P = self._iterate_in_operator(ends, names, np.array([self.face_pressure[k] for k in names]))
+            it, P = self._iterate_in_operator(ends, names, np.array([self.face_pressure[k] for k in names]), P)
         else:
             it, P = self._iterate_interface(ends, names, P)
         self._u_nm1 = self.u_n.x.array.copy()
@@ -475,15 +476,18 @@ class NavierStokes:
                 iterations=prm.max_iter, residual=max(res_u, res_c))
         return it, P
 
-    def _iterate_in_operator(self, ends: Callable, names: list, P: np.ndarray) -> tuple[int, np.ndarray]:
+    def _iterate_in_operator(self, ends: Callable, names: list, P: np.ndarray,
+                             P_pred: np.ndarray) -> tuple[int, np.ndarray]:
         """The Krylov solver's iteration of a step: every linear solve has the lumped ends in its operator
-        (:mod:`venosus.threed.end_operator`), linearised about the latest iterate -- face pressures ``P``
-        (at the first iteration those of the last level, whose solution ``w_h`` holds), flows and mean
-        pressures (:func:`~venosus.threed.interface_solve.linearised`) -- so the face pressures come
-        with the solve. With extrapolated convection the step is one linear problem: it has converged when
+        (:mod:`venosus.threed.end_operator`), linearised about the latest iterate -- face pressures, flows
+        and mean pressures ``P*`` (:func:`~venosus.threed.interface_solve.linearised`); at the first
+        iteration about the predicted face pressures ``P_pred`` (the step's extrapolation) with the offset
+        ``P* - P`` of the last level, whose solution ``w_h`` holds with its face pressures ``P`` -- so the
+        face pressures come with the solve. With extrapolated convection the step is one linear problem: it has converged when
         the interface residual is below ``rtol``, after at most :data:`CORRECTIONS` Newton steps of the
-        interface along the unit-pressure responses (the ends' ``Zc(P*)``; no further solve unless they
-        do not suffice); with implicit convection also the relative velocity update. Returns
+        interface along the unit-pressure responses (the ends' ``Zc(P*)``; a further solve, from the moved
+        solution, when they do not suffice or cost more than the solve's tolerance, :meth:`_correct`);
+        with implicit convection also the relative velocity update. Returns
         (iterations, P)."""
         prm = self.params
         x = self.w_h.x.petsc_vec
@@ -498,13 +502,17 @@ class NavierStokes:
                     self._schur_attached = True
                 self._schur.update()
                 self._woodbury.rebuild()
-                self.timers["solve"] += time.perf_counter() - t0
                 if self._G is None or self._steps_since_G >= prm.jacobian_every:
                     self._krylov_responses()
                 self._response_errors()
+                self.timers["solve"] += time.perf_counter() - t0
             t0 = time.perf_counter()
             Q = np.array([self._fvec[k].dot(x) for k in names])
-            a, b = interface_solve.linearised(ends, names, P, Q, [self.mean_pressure(k) for k in names])
+            P3 = np.array([self.mean_pressure(k) for k in names])
+            if it == 1:  # about the predicted face pressures, with the faces' offset P* - P of the last level
+                self._delta_n = P3 - P
+                P, P3 = P_pred, P_pred + self._delta_n
+            a, b = interface_solve.linearised(ends, names, P, Q, P3)
             self._endop.set_slopes(b)
             for k, val in zip(names, a):
                 self.P[k].value = val
@@ -514,7 +522,7 @@ class NavierStokes:
             self._split()
             t0 = time.perf_counter()
             P = a + b * np.array([self._fvec[k].dot(x) for k in names])
-            P, res_c = self._correct(ends, names, P, CORRECTIONS if self._extrapolated else 0)
+            P, res_c, within = self._correct(ends, names, P, CORRECTIONS if self._extrapolated else 0)
             self.timers["coupling"] += time.perf_counter() - t0
             u_old.axpy(-1.0, self.u_k.x.petsc_vec)
             res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
@@ -522,7 +530,7 @@ class NavierStokes:
             if not (np.isfinite(res_u) and np.isfinite(res_c)):
                 raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
                                        residual=float("nan"))
-            if res_c < prm.rtol and (self._extrapolated or (it > 1 and res_u < prm.rtol)):
+            if res_c < prm.rtol and within and (self._extrapolated or (it > 1 and res_u < prm.rtol)):
                 return it, P
         raise ConvergenceError(
             f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
@@ -540,25 +548,24 @@ class NavierStokes:
             self._y_err.append(r.norm())
         r.destroy()
 
-    def _correct(self, ends: Callable, names: list, P: np.ndarray, steps: int) -> tuple[np.ndarray, float]:
+    def _correct(self, ends: Callable, names: list, P: np.ndarray, steps: int) -> tuple[np.ndarray, float, bool]:
         """The relative interface residual of the current solution at face pressures ``P``, after up to
         ``steps`` Newton steps of the interface that move the solution along the unit-pressure responses
         (``x += dP_k y_k``). Such a move adds at most ``sum |dP_k| e_k`` to the residual of the linear
-        system (:meth:`_response_errors`), so the moves stop before their sum would exceed what the solve
-        itself left, ``ksp_rtol |b|``: the solution stays one of the linear system to the solver's
-        tolerance, and a step whose interface is not closed by then solves again. Returns (P, relative
-        residual)."""
+        system (:meth:`_response_errors`); the moves are within budget while their sum stays below what
+        the solve itself left, ``ksp_rtol |b|``, so that the solution is one of the linear system to the
+        solver's tolerance. Beyond it the step solves once more, from the moved solution (a few
+        iterations). Returns (P, relative residual, within budget)."""
         x = self.w_h.x.petsc_vec
-        budget = self.params.ksp_rtol * self.b.norm()
+        budget, spent = self.params.ksp_rtol * self.b.norm(), 0.0
         for n in range(steps + 1):
             Q = np.array([self._fvec[k].dot(x) for k in names])
             P3 = {k: self.mean_pressure(k) for k in names}
             dP, r = interface_solve.newton_update(ends, names, P, Q, self._G, P3)
             res = float(np.max(np.abs(r))) / interface_solve.residual_scale(P)
-            cost = float(np.dot(np.abs(dP), self._y_err))
-            if res < self.params.rtol or n == steps or cost > budget:
-                return P, res
-            budget -= cost
+            if res < self.params.rtol or n == steps:
+                return P, res, spent <= budget
+            spent += float(np.dot(np.abs(dP), self._y_err))
             for k, d in zip(names, dP):
                 x.axpy(d, self._y[k])
             P = P + dP
@@ -569,7 +576,6 @@ class NavierStokes:
         """Krylov: the unit-pressure responses ``y_k`` of ``A`` alone (the solver's own FGMRES with the face
         slopes at zero, so that the operator is ``A`` and the correction is off; from the previous
         responses), their ``G``, and the Woodbury correction built on them."""
-        t0 = time.perf_counter()
         self._endop.set_slopes(np.zeros(len(self.faces)))
         self.ksp.setTolerances(rtol=RESPONSE_RTOL)
         rhs = self.b.duplicate()
@@ -587,4 +593,3 @@ class NavierStokes:
         self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
         self._woodbury.set_responses([self._y[k] for k in names], self._G)
         self._steps_since_G = 0
-        self.timers["solve"] += time.perf_counter() - t0

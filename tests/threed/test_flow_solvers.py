@@ -171,3 +171,33 @@ def test_the_krylov_solver_closes_a_linear_lumped_end_within_its_one_solve():
     assert np.allclose(krylov["history"]["dp_Pa"], lagged["history"]["dp_Pa"], rtol=1e-5)
     for key in ("err_Q", "err_dp", "err_h"):
         assert krylov[key] == pytest.approx(lagged[key], rel=1e-3, abs=1e-6)
+
+
+def _tube_with_a_pressure_dependent_outlet(tube, solver, steps=12):
+    """The Womersley tube's first steps with an outlet law whose slope depends on the mean outlet
+    pressure, b(P*) = R (1 + P*/50 Pa) (the kind of dependence Zc(P*) gives, Eq. 8.25, made strong)."""
+    from venosus.threed import pipe as p
+
+    params = fluid.FluidParams(rho=CASE.rho, mu=CASE.mu, dt=CASE.period / 40, solver=solver, scheme="bdf2",
+                               convection="extrapolated")
+    _, ns, _, _ = p._solver(COMM, CASE, params)
+    its, dp = [], []
+    for n in range(steps):
+        p_in = CASE.P_in + CASE.P1 * np.sin(CASE.omega * (ns.t + params.dt))
+        its.append(ns.step(lambda Q, P3: {"in": (p_in, 0.0), "out": (0.0, CASE.R_out * (1 + P3["out"] / 50.0))}))
+        dp.append(ns.mean_pressure("in") - ns.mean_pressure("out"))
+    # the converged face law, checked on the result: P_out = b(P*) Q_out
+    law = CASE.R_out * (1 + ns.mean_pressure("out") / 50.0) * ns.flow("out")
+    return its, np.array(dp), ns.face_pressure["out"], law
+
+
+def test_the_krylov_solver_with_a_pressure_dependent_end_gives_the_lagged_lus_answer(tube):
+    """The ends' dependence on P* is what is left of the interface iteration in the Krylov operator:
+    Newton steps along the unit-pressure responses within the solve's residual budget, or one more
+    solve. The flows and pressures are those of the lagged LU's interface Newton, and the face law holds."""
+    its_k, dp_k, P_k, law_k = _tube_with_a_pressure_dependent_outlet(tube, "krylov")
+    its_l, dp_l, P_l, law_l = _tube_with_a_pressure_dependent_outlet(tube, "lagged")
+    assert np.allclose(dp_k, dp_l, rtol=1e-4)
+    assert P_k == pytest.approx(law_k, rel=1e-4) and P_l == pytest.approx(law_l, rel=1e-4)
+    assert P_k == pytest.approx(P_l, rel=1e-4)
+    assert max(its_k) <= 3 and sum(its_k) < sum(its_l)

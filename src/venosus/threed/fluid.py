@@ -237,7 +237,6 @@ class NavierStokes:
         self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver in choices.LAGGED else None
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
-        self._delta_n = None  # krylov: the faces' P* - P at the last level (Pa)
         self._dt_old = None
         self.t = 0.0
         self.last_iterations = 0
@@ -510,8 +509,7 @@ class NavierStokes:
             Q = np.array([self._fvec[k].dot(x) for k in names])
             P3 = np.array([self.mean_pressure(k) for k in names])
             if it == 1:  # about the predicted face pressures, with the faces' offset P* - P of the last level
-                self._delta_n = P3 - P
-                P, P3 = P_pred, P_pred + self._delta_n
+                P, P3 = P_pred, P_pred + (P3 - P)
             a, b = interface_solve.linearised(ends, names, P, Q, P3)
             self._endop.set_slopes(b)
             for k, val in zip(names, a):

@@ -41,6 +41,8 @@ import numpy as np
 from dolfinx.fem import petsc
 from petsc4py import PETSc
 
+from venosus.threed import linsolve
+
 
 class EndOperator:
     """``N = A + U diag(b) F^T`` for the face vectors ``fvecs`` (PETSc vectors of ``A``'s row layout)
@@ -121,3 +123,67 @@ class Woodbury:
         w = np.array([f.dot(out) for f in self.op.fvecs])
         t = np.linalg.solve(np.eye(len(c)) - self.G * c[None, :], w)
         out.maxpy(list(c * t), self.y)
+
+
+class KrylovEnds:
+    """The Krylov solver's lumped ends: the coupled operator (:class:`EndOperator`) on the KSP ``ksp`` of
+    ``A`` (whose PC, the field split, becomes the inner PC of the :class:`Woodbury` correction), and the
+    unit-pressure responses ``y`` with their face flows ``G`` and their errors against the current ``A``.
+    ``fvecs``: face name -> face-flow vector; ``bcs``: the Dirichlet conditions."""
+
+    def __init__(self, ksp: PETSc.KSP, A: PETSc.Mat, fvecs: dict, bcs):
+        self.ksp, self.A, self.names = ksp, A, list(fvecs)
+        self.op = EndOperator(A, [fvecs[k] for k in self.names], bcs)
+        self.split_pc = ksp.getPC()
+        self.woodbury = Woodbury(self.split_pc, self.op)
+        outer = PETSc.PC().create(A.getComm())
+        outer.setType("python")
+        outer.setPythonContext(self.woodbury)
+        ksp.setPC(outer)
+        ksp.setOperators(self.op.mat, A)
+        self.split_pc.setOperators(A, A)
+        self.y = {k: f.duplicate() for k, f in fvecs.items()}
+        for v in self.y.values():
+            v.set(0.0)
+        self.G = None  # G_ji = f_j . y_i (m^3/s per Pa); None: no responses yet
+        self.errors = np.zeros(len(self.names))  # |A y_k + U_k|
+
+    def responses(self, rtol: float, where: str) -> int:
+        """Solve ``y_k = A^-1 (-U_k)`` with the KSP itself, the face slopes at zero (so that its operator
+        is ``A`` and the correction is off), to the relative tolerance ``rtol``, from the previous
+        responses; the KSP's tolerance is put back. Takes ``G`` and hands both to the correction.
+        Returns the Krylov iterations."""
+        ksp = self.ksp
+        rtol_before = ksp.getTolerances()[0]
+        self.op.set_slopes(np.zeros(len(self.names)))
+        ksp.setTolerances(rtol=rtol)
+        rhs, its = self.y[self.names[0]].duplicate(), 0
+        try:
+            for k, u in zip(self.names, self.op.ucols):
+                u.copy(rhs)
+                rhs.scale(-1.0)
+                ksp.solve(rhs, self.y[k])
+                its += linsolve.check(ksp, f"{where}unit-pressure response of face {k} (krylov)")
+        finally:
+            ksp.setTolerances(rtol=rtol_before)
+            rhs.destroy()
+        self.G = np.array([[f.dot(self.y[i]) for i in self.names] for f in self.op.fvecs])
+        self.woodbury.set_responses([self.y[k] for k in self.names], self.G)
+        return its
+
+    def measure_errors(self) -> None:
+        """``errors_k = |A y_k + U_k|``: how far each response is from one of the current ``A`` (they are
+        kept for several steps), the price of a move along it (:meth:`move`)."""
+        r = self.op.ucols[0].duplicate()
+        for j, k in enumerate(self.names):
+            self.A.mult(self.y[k], r)
+            r.axpy(1.0, self.op.ucols[j])
+            self.errors[j] = r.norm()
+        r.destroy()
+
+    def move(self, x: PETSc.Vec, dP: np.ndarray) -> float:
+        """``x += sum_k dP_k y_k`` (the solution for face pressures changed by ``dP``, Pa); returns the most
+        it can add to the residual of the linear system, ``sum |dP_k| errors_k``."""
+        for k, d in zip(self.names, dP):
+            x.axpy(float(d), self.y[k])
+        return float(np.dot(np.abs(dP), self.errors))

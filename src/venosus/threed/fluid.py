@@ -50,7 +50,7 @@ from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed import choices, interface_solve, linsolve, schur
-from venosus.threed.end_operator import EndOperator, Woodbury
+from venosus.threed.end_operator import KrylovEnds
 from venosus.threed.split_matrix import SplitMatrix
 
 
@@ -216,17 +216,7 @@ class NavierStokes:
         for y in self._y.values():
             y.set(0.0)
         # the Krylov solver takes the lumped ends into its operator (venosus.threed.end_operator)
-        self._endop = None
-        if params.solver == "krylov":
-            self._endop = EndOperator(self.A, [self._fvec[k] for k in faces], self.bcs)
-            self._split_pc = self.ksp.getPC()  # the field split on A, inside the Woodbury correction
-            self._woodbury = Woodbury(self._split_pc, self._endop)
-            outer = PETSc.PC().create(comm)
-            outer.setType("python")
-            outer.setPythonContext(self._woodbury)
-            self.ksp.setPC(outer)
-            self.ksp.setOperators(self._endop.mat, self.A)
-            self._split_pc.setOperators(self.A, self.A)
+        self._kends = KrylovEnds(self.ksp, self.A, self._fvec, self.bcs) if params.solver == "krylov" else None
         self._G = None
         self._steps_since_G = 0
         self._refactor = True  # lagged LU: factorise at the next iteration
@@ -272,8 +262,8 @@ class NavierStokes:
                 loc.set(0)
             petsc.assemble_vector(f, self._fvec_form[k])
             f.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
-        if self._endop is not None:
-            self._endop.set_vectors([self._fvec[k] for k in self.faces])
+        if self._kends is not None:
+            self._kends.op.set_vectors([self._fvec[k] for k in self.faces])
         self.timers["assembly"] += time.perf_counter() - t0
 
     # -- face quantities (Eq. 8.18) ------------------------------------------------------------
@@ -488,7 +478,7 @@ class NavierStokes:
         solution, when they do not suffice or cost more than the solve's tolerance, :meth:`_correct`);
         with implicit convection also the relative velocity update. Returns
         (iterations, P)."""
-        prm = self.params
+        prm, kends = self.params, self._kends
         x = self.w_h.x.petsc_vec
         res_u = res_c = np.inf
         for it in range(1, prm.max_iter + 1):
@@ -497,13 +487,14 @@ class NavierStokes:
             if it == 1:  # the step's preconditioner, kept for its later iterations
                 t0 = time.perf_counter()
                 if not self._schur_attached:  # it needs the assembled A
-                    linsolve.attach_schur(self._split_pc, self._schur)
+                    linsolve.attach_schur(kends.split_pc, self._schur)
                     self._schur_attached = True
                 self._schur.update()
-                self._woodbury.rebuild()
-                if self._G is None or self._steps_since_G >= prm.jacobian_every:
-                    self._krylov_responses()
-                self._response_errors()
+                kends.woodbury.rebuild()
+                if kends.G is None or self._steps_since_G >= prm.jacobian_every:
+                    self.linear_iterations += kends.responses(RESPONSE_RTOL, f"t = {self.t:.4f} s: ")
+                    self._steps_since_G = 0
+                kends.measure_errors()
                 self.timers["solve"] += time.perf_counter() - t0
             t0 = time.perf_counter()
             Q = np.array([self._fvec[k].dot(x) for k in names])
@@ -511,7 +502,7 @@ class NavierStokes:
             if it == 1:  # about the predicted face pressures, with the faces' offset P* - P of the last level
                 P, P3 = P_pred, P_pred + (P3 - P)
             a, b = interface_solve.linearised(ends, names, P, Q, P3)
-            self._endop.set_slopes(b)
+            kends.op.set_slopes(b)
             for k, val in zip(names, a):
                 self.P[k].value = val
             self.timers["coupling"] += time.perf_counter() - t0
@@ -535,22 +526,11 @@ class NavierStokes:
             f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
             iterations=prm.max_iter, residual=max(res_u, res_c))
 
-    def _response_errors(self) -> None:
-        """``e_k = |A y_k + U_k|``: how far each unit-pressure response is from one of the current matrix
-        (responses are kept for several steps), the price of a move along it (:meth:`_correct`)."""
-        r = self.b.duplicate()
-        self._y_err = []
-        for k, u in zip(self.faces, self._endop.ucols):
-            self.A.mult(self._y[k], r)
-            r.axpy(1.0, u)
-            self._y_err.append(r.norm())
-        r.destroy()
-
     def _correct(self, ends: Callable, names: list, P: np.ndarray, steps: int) -> tuple[np.ndarray, float, bool]:
         """The relative interface residual of the current solution at face pressures ``P``, after up to
         ``steps`` Newton steps of the interface that move the solution along the unit-pressure responses
         (``x += dP_k y_k``). Such a move adds at most ``sum |dP_k| e_k`` to the residual of the linear
-        system (:meth:`_response_errors`); the moves are within budget while their sum stays below what
+        system (:meth:`~venosus.threed.end_operator.KrylovEnds.move`); the moves are within budget while their sum stays below what
         the solve itself left, ``ksp_rtol |b|``, so that the solution is one of the linear system to the
         solver's tolerance. Beyond it the step solves once more, from the moved solution (a few
         iterations). Returns (P, relative residual, within budget)."""
@@ -559,35 +539,11 @@ class NavierStokes:
         for n in range(steps + 1):
             Q = np.array([self._fvec[k].dot(x) for k in names])
             P3 = {k: self.mean_pressure(k) for k in names}
-            dP, r = interface_solve.newton_update(ends, names, P, Q, self._G, P3)
+            dP, r = interface_solve.newton_update(ends, names, P, Q, self._kends.G, P3)
             res = float(np.max(np.abs(r))) / interface_solve.residual_scale(P)
             if res < self.params.rtol or n == steps:
                 return P, res, spent <= budget
-            spent += float(np.dot(np.abs(dP), self._y_err))
-            for k, d in zip(names, dP):
-                x.axpy(d, self._y[k])
+            spent += self._kends.move(x, dP)
             P = P + dP
             self._split()
         raise AssertionError("unreachable")
-
-    def _krylov_responses(self) -> None:
-        """Krylov: the unit-pressure responses ``y_k`` of ``A`` alone (the solver's own FGMRES with the face
-        slopes at zero, so that the operator is ``A`` and the correction is off; from the previous
-        responses), their ``G``, and the Woodbury correction built on them."""
-        self._endop.set_slopes(np.zeros(len(self.faces)))
-        self.ksp.setTolerances(rtol=RESPONSE_RTOL)
-        rhs = self.b.duplicate()
-        try:
-            for k, u in zip(self.faces, self._endop.ucols):
-                u.copy(rhs)
-                rhs.scale(-1.0)
-                self.ksp.solve(rhs, self._y[k])
-                self.linear_iterations += linsolve.check(
-                    self.ksp, f"t = {self.t:.4f} s: unit-pressure response of face {k} (krylov)")
-        finally:
-            self.ksp.setTolerances(rtol=self.params.ksp_rtol)
-            rhs.destroy()
-        names = list(self.faces)
-        self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
-        self._woodbury.set_responses([self._y[k] for k in names], self._G)
-        self._steps_since_G = 0

@@ -213,8 +213,6 @@ class NavierStokes:
             f.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
             self._fvec[k] = f
         self._y = {k: self.b.duplicate() for k in faces}
-        for y in self._y.values():
-            y.set(0.0)
         # the Krylov solver takes the lumped ends into its operator (venosus.threed.end_operator)
         self._kends = KrylovEnds(self.ksp, self.A, self._fvec, self.bcs) if params.solver == "krylov" else None
         self._G = None
@@ -378,7 +376,7 @@ class NavierStokes:
         if dt is not None:
             self.k_dt.value = dt
         names = list(self.faces)
-        krylov, lagged = prm.solver == "krylov", prm.solver in choices.LAGGED
+        krylov = prm.solver == "krylov"
         dt_now = float(self.k_dt.value)
         bdf2 = prm.scheme == "bdf2" and self._u_nm1 is not None and self._dt_old == dt_now
         self._alpha.value = 1.5 if bdf2 else 1.0
@@ -412,6 +410,17 @@ class NavierStokes:
         self.t += float(self.k_dt.value)
         self.last_iterations = it
         return it
+
+    def _check_finite(self, res_u: float, res_c: float, it: int) -> None:
+        if not (np.isfinite(res_u) and np.isfinite(res_c)):
+            raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it, residual=float("nan"))
+
+    def _not_converged(self, res_u: float, res_c: float) -> ConvergenceError:
+        prm = self.params
+        return ConvergenceError(
+            f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
+            f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
+            iterations=prm.max_iter, residual=max(res_u, res_c))
 
     def _iterate_interface(self, ends: Callable, names: list, P: np.ndarray) -> tuple[int, np.ndarray]:
         """The LU solvers' iteration of a step: linear solves for the face pressures ``P``, each followed by a
@@ -453,16 +462,11 @@ class NavierStokes:
             res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
             res_c = float(np.max(np.abs(r))) / interface_solve.residual_scale(P)
             u_old.destroy()
-            if not (np.isfinite(res_u) and np.isfinite(res_c)):
-                raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
-                                       residual=float("nan"))
+            self._check_finite(res_u, res_c, it)
             if it > 1 and res_u < prm.rtol and res_c < prm.rtol:
                 break
         else:
-            raise ConvergenceError(
-                f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
-                f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
-                iterations=prm.max_iter, residual=max(res_u, res_c))
+            raise self._not_converged(res_u, res_c)
         return it, P
 
     def _iterate_in_operator(self, ends: Callable, names: list, P: np.ndarray,
@@ -472,12 +476,12 @@ class NavierStokes:
         and mean pressures ``P*`` (:func:`~venosus.threed.interface_solve.linearised`); at the first
         iteration about the predicted face pressures ``P_pred`` (the step's extrapolation) with the offset
         ``P* - P`` of the last level, whose solution ``w_h`` holds with its face pressures ``P`` -- so the
-        face pressures come with the solve. With extrapolated convection the step is one linear problem: it has converged when
-        the interface residual is below ``rtol``, after at most :data:`CORRECTIONS` Newton steps of the
-        interface along the unit-pressure responses (the ends' ``Zc(P*)``; a further solve, from the moved
-        solution, when they do not suffice or cost more than the solve's tolerance, :meth:`_correct`);
-        with implicit convection also the relative velocity update. Returns
-        (iterations, P)."""
+        face pressures come with the solve. With extrapolated convection the step is one linear problem:
+        it has converged when the interface residual is below ``rtol``, after at most :data:`CORRECTIONS`
+        Newton steps of the interface along the unit-pressure responses (the ends' ``Zc(P*)``; a further
+        solve, from the moved solution, when they do not suffice or cost more than the solve's
+        tolerance, :meth:`_correct`); with implicit convection also the relative velocity update.
+        Returns (iterations, P)."""
         prm, kends = self.params, self._kends
         x = self.w_h.x.petsc_vec
         res_u = res_c = np.inf
@@ -516,22 +520,17 @@ class NavierStokes:
             u_old.axpy(-1.0, self.u_k.x.petsc_vec)
             res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
             u_old.destroy()
-            if not (np.isfinite(res_u) and np.isfinite(res_c)):
-                raise ConvergenceError(f"t = {self.t:.4f} s: non-finite iterate", iterations=it,
-                                       residual=float("nan"))
+            self._check_finite(res_u, res_c, it)
             if res_c < prm.rtol and within and (self._extrapolated or (it > 1 and res_u < prm.rtol)):
                 return it, P
-        raise ConvergenceError(
-            f"t = {self.t:.4f} s: nonlinear iteration did not converge in {prm.max_iter} iterations "
-            f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
-            iterations=prm.max_iter, residual=max(res_u, res_c))
+        raise self._not_converged(res_u, res_c)
 
     def _correct(self, ends: Callable, names: list, P: np.ndarray, steps: int) -> tuple[np.ndarray, float, bool]:
         """The relative interface residual of the current solution at face pressures ``P``, after up to
         ``steps`` Newton steps of the interface that move the solution along the unit-pressure responses
         (``x += dP_k y_k``). Such a move adds at most ``sum |dP_k| e_k`` to the residual of the linear
-        system (:meth:`~venosus.threed.end_operator.KrylovEnds.move`); the moves are within budget while their sum stays below what
-        the solve itself left, ``ksp_rtol |b|``, so that the solution is one of the linear system to the
+        system (:meth:`~venosus.threed.end_operator.KrylovEnds.move`); the moves are within budget while
+        their sum stays below what the solve itself left, ``ksp_rtol |b|``, so that the solution is one of the linear system to the
         solver's tolerance. Beyond it the step solves once more, from the moved solution (a few
         iterations). Returns (P, relative residual, within budget)."""
         x = self.w_h.x.petsc_vec

@@ -28,20 +28,26 @@ def residual_scale(P: np.ndarray) -> float:
     return max(float(np.max(np.abs(P))), 1e-3)
 
 
+def _laws(ends: Callable, names: list, Q: np.ndarray, P3: dict, eps: float):
+    """The face laws' ``a, b`` at flows ``Q`` and mean pressures ``P3``, and ``T' = d(a + b Q)/dP*`` by a
+    forward difference of ``eps`` Pa (the lumped side is cheap)."""
+    Qd = dict(zip(names, Q))
+    coef = ends(Qd, P3)
+    coef_e = ends(Qd, {k: v + eps for k, v in P3.items()})
+    a, b = (np.array([coef[k][i] for k in names], dtype=float) for i in (0, 1))
+    dT = np.array([(coef_e[k][0] + coef_e[k][1] * q) - (coef[k][0] + coef[k][1] * q)
+                   for k, q in zip(names, Q)]) / eps
+    return a, b, dT
+
+
 def newton_update(ends: Callable, names: list, P: np.ndarray, Q: np.ndarray, G: np.ndarray,
                   P3: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """One Newton step ``dP`` on ``r(P) = P - (a + b Q)`` for face flows ``Q`` (m^3/s) at pressures
     ``P`` (Pa) and the flow-pressure Jacobian ``G``; ``P3`` (the face mean pressures; default ``P``)
     is what the lumped side sees. Returns ``(dP, r)``."""
     P3 = dict(zip(names, P)) if P3 is None else P3
-    Qd = dict(zip(names, Q))
-    coef = ends(Qd, P3)
-    a, b = (np.array([coef[k][i] for k in names], dtype=float) for i in (0, 1))
+    a, b, dT = _laws(ends, names, Q, P3, FD_STEP * max(float(np.max(np.abs(P))), 1.0))
     r = P - (a + b * Q)
-    eps = FD_STEP * max(float(np.max(np.abs(P))), 1.0)
-    coef_e = ends(Qd, {k: v + eps for k, v in P3.items()})
-    dT = np.array([(coef_e[k][0] + coef_e[k][1] * q) - (coef[k][0] + coef[k][1] * q)
-                   for k, q in zip(names, Q)]) / eps
     J = np.eye(len(names)) - b[:, None] * G - np.diag(dT)
     return np.linalg.solve(J, -r), r
 
@@ -76,12 +82,5 @@ def linearised(ends: Callable, names: list, P: np.ndarray, Q: np.ndarray,
     with ``a, b, T'`` at ``P3``. Exact for a law that does not depend on ``P*``; otherwise one Newton step
     of the interface residual, whose root it keeps (``P' = P`` there). Returns ``(a~, b~)``."""
     P, P3 = np.asarray(P, dtype=float), np.asarray(P3, dtype=float)
-    Qd = dict(zip(names, Q))
-    coef = ends(Qd, dict(zip(names, P3)))
-    a, b = (np.array([coef[k][i] for k in names], dtype=float) for i in (0, 1))
-    eps = FD_STEP * max(float(np.max(np.abs(P3))), 1.0)
-    coef_e = ends(Qd, dict(zip(names, P3 + eps)))
-    dT = np.array([(coef_e[k][0] - coef[k][0]) + (coef_e[k][1] - coef[k][1]) * q
-                   for k, q in zip(names, Q)]) / eps
+    a, b, dT = _laws(ends, names, Q, dict(zip(names, P3)), FD_STEP * max(float(np.max(np.abs(P3))), 1.0))
     return (a - dT * P) / (1.0 - dT), b / (1.0 - dT)
-

@@ -27,7 +27,8 @@ Four interchangeable choices, all checked for convergence on every solve:
   with one GAMG cycle on the pressure Laplacian. The velocity preconditioner (and the convection part
   of the Schur one) is built at the first nonlinear iteration of a step and reused for the rest of the
   step. :class:`~venosus.threed.fluid.NavierStokes` gives it the lumped ends inside the operator
-  (``A + U diag(b) F^T``, :mod:`venosus.threed.end_operator`) with a Woodbury correction of the split. Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
+  (``A + U diag(b) F^T``, :mod:`venosus.threed.end_operator`) with a Woodbury correction of the split.
+  Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
   mass term ``rho/dt`` (its condition number is about ``1 + mu dt / (rho h^2)``, i.e. small down
   to h ~ 0.1 mm), so ILU(0) is already spectrally good there (measured on the bifurcation, case 2, BDF2
   with extrapolated convection: 33-36 iterations per solve from grid 1 to grid 4, 40 times the

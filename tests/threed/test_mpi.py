@@ -48,3 +48,15 @@ def test_the_schur_preconditioner_on_two_ranks(tmp_path):
                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     assert run.stdout.count("3 passed") == 2, run.stdout[-3000:]
+
+
+@pytest.mark.skipif(MPIRUN is None, reason="mpirun not found")
+def test_the_decoupled_matrix_and_the_lower_schur_split_on_two_ranks(tmp_path):
+    """tests/threed/test_components.py and test_lower_schur.py under ``mpirun -n 2``: an owned row's
+    columns include dofs its rank neither owns nor ghosts, and the split must still equal PETSc's."""
+    here = pathlib.Path(__file__).parent
+    run = subprocess.run([str(MPIRUN), "-n", "2", sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                          str(here / "test_components.py"), str(here / "test_lower_schur.py")],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert run.stdout.count("6 passed") == 2, run.stdout[-3000:]

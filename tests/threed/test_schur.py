@@ -1,7 +1,7 @@
 """The Schur complement preconditioners of the ``krylov`` solver (venosus.threed.schur) on the Womersley tube.
 
 References: the same pressure matrices assembled independently on the mixed space and cut out by the
-field split's own index set (``linsolve._owned_is``); the pressure convection-diffusion formula
+field split's own index set (``components.owned_index_sets``); the pressure convection-diffusion formula
 ``y = -(a z + mu M^-1 x + M^-1 N z)``, ``z = K^-1 x``, evaluated here by hand with those matrices."""
 
 import pytest
@@ -15,7 +15,7 @@ pytest.importorskip("gmsh")
 import numpy as np  # noqa: E402
 
 from venosus.errors import InputError  # noqa: E402
-from venosus.threed import fluid, linsolve, pipe, schur  # noqa: E402
+from venosus.threed import components, fluid, linsolve, pipe, schur  # noqa: E402
 
 CASE = pipe.PipeCase(h=0.7e-3)
 COMM = MPI.COMM_WORLD
@@ -47,7 +47,7 @@ def _mixed_pressure_blocks(ns, w):
     Qc, _ = W.sub(1).collapse()
     dofs = fem.locate_dofs_topological((W.sub(1), Qc), fdim, facets)
     bc = fem.dirichletbc(fem.Function(Qc), dofs, W.sub(1))
-    isp = linsolve._owned_is(W, 1, COMM)
+    isp = components.owned_index_sets(W, COMM)[1]
     out = []
     for form, bcs, diag in ((ufl.inner(ufl.grad(p), ufl.grad(q)) * dx, [bc], 1.0), (p * q * dx, [], 1.0),
                             (CASE.rho * ufl.dot(w, ufl.grad(p)) * q * dx, [bc], 0.0)):

@@ -49,7 +49,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed import choices, interface_solve, linsolve, schur
+from venosus.threed import choices, components, interface_solve, linsolve, schur
 from venosus.threed.end_operator import KrylovEnds
 from venosus.threed.split_matrix import SplitMatrix
 
@@ -188,20 +188,24 @@ class NavierStokes:
             wn = ufl.dot(w, n)
             a_var += params.beta * rho * 0.25 * (abs(wn) - wn) * ufl.inner(u, v) * ds(faces[k])
         a_const = (mu * ufl.inner(ufl.grad(u), ufl.grad(v)) - p * ufl.div(v) - q * ufl.div(u)) * dx
+        # without Newton's term no form couples two velocity components: the matrices leave those
+        # (zero) entries out, and the Krylov split preconditions each component alone
+        self._decoupled = not newton
+        create = (lambda form: components.decoupled_matrix(form, W)) if self._decoupled else petsc.create_matrix
         self._matrix = SplitMatrix(fem.form(a_var), fem.form(a_const), fem.form(rho * ufl.inner(u, v) * dx),
-                                   self.a, self.bcs)
+                                   self.a, self.bcs, create=create)
         self.A = self._matrix.A
         self.b = petsc.create_vector(W)
         self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it,
-                                     params.compression)
-        self._schur = None  # the krylov solver's Schur preconditioner, attached at the first solve
+                                     params.compression, decoupled=self._decoupled)
+        self._schur = None  # the krylov solver's Schur preconditioner
         if params.solver == "krylov":
             face_facets = np.concatenate([facet_tags.find(t) for t in faces.values()])
             p_faces = fem.locate_dofs_topological(self.Q, fdim, face_facets)
             self._schur = schur.SchurPreconditioner(
                 params.schur, self.Q, self._p_map, W, p_faces, w, params.rho, params.mu,
                 _rho_dt(params.rho, self._alpha, self.k_dt), params.quadrature_degree)
-        self._schur_attached = False
+            linsolve.attach_schur(self.ksp.getPC(), self._schur)
         self._flux = {k: fem.form(ufl.dot(self.u_k, n) * ds(t)) for k, t in faces.items()}
         self._parea = {k: fem.form(self.p_k * ds(t)) for k, t in faces.items()}
         self._area_form = {k: fem.form(fem.Constant(mesh, 1.0) * ds(t)) for k, t in faces.items()}
@@ -490,9 +494,6 @@ class NavierStokes:
                 self._assemble_matrix()
             if it == 1:  # the step's preconditioner, kept for its later iterations
                 t0 = time.perf_counter()
-                if not self._schur_attached:  # it needs the assembled A
-                    linsolve.attach_schur(kends.split_pc, self._schur)
-                    self._schur_attached = True
                 self._schur.update()
                 kends.woodbury.rebuild()
                 if kends.G is None or self._steps_since_G >= prm.jacobian_every:

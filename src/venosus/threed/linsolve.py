@@ -21,13 +21,16 @@ Four interchangeable choices, all checked for convergence on every solve:
   not accuracy: every solve still converges to ``ksp_rtol`` in double precision. Its options prefix is
   ``nsc_`` (``-nsc_mat_mumps_cntl_7``, ``-nsc_pc_precision double`` ...), so that the single-precision
   default reaches no other solver.
-* ``"krylov"``: FGMRES right-preconditioned by a Schur-complement field split (lower factorisation):
-  the velocity block by block-Jacobi ILU(0) (one block per rank), the Schur complement ``S = -B F^-1 B^T``
-  by pressure convection-diffusion (default) or Cahouet-Chabard (:mod:`venosus.threed.schur`), each
-  with one GAMG cycle on the pressure Laplacian. The velocity preconditioner (and the convection part
-  of the Schur one) is built at the first nonlinear iteration of a step and reused for the rest of the
-  step. :class:`~venosus.threed.fluid.NavierStokes` gives it the lumped ends inside the operator
-  (``A + U diag(b) F^T``, :mod:`venosus.threed.end_operator`) with a Woodbury correction of the split.
+* ``"krylov"``: FGMRES right-preconditioned by a lower Schur factorisation
+  (:class:`venosus.threed.lower_schur.LowerSchur`): the velocity block by block-Jacobi ILU(0) (one
+  block per rank) -- on each velocity component alone when the matrix has no couplings between them
+  (extrapolated convection, :mod:`venosus.threed.components`) --, the Schur complement
+  ``S = -B F^-1 B^T`` by pressure convection-diffusion (default) or Cahouet-Chabard
+  (:mod:`venosus.threed.schur`), each with one GAMG cycle on the pressure Laplacian. The velocity
+  preconditioner (and the convection part of the Schur one) is built at the first nonlinear iteration
+  of a step and reused for the rest of the step. :class:`~venosus.threed.fluid.NavierStokes` gives it
+  the lumped ends inside the operator (``A + U diag(b) F^T``, :mod:`venosus.threed.end_operator`) with
+  a Woodbury correction of the split.
   Why ILU and not multigrid on the velocity block: with the 5 ms step the block is dominated by the
   mass term ``rho/dt`` (its condition number is about ``1 + mu dt / (rho h^2)``, i.e. small down
   to h ~ 0.1 mm), so ILU(0) is already spectrally good there (measured on the bifurcation, case 2, BDF2
@@ -52,6 +55,8 @@ from petsc4py import PETSc
 from venosus.errors import ConvergenceError, InputError
 
 from venosus.threed.choices import SOLVERS  # noqa: E402
+from venosus.threed.components import owned_index_sets  # noqa: E402
+from venosus.threed.lower_schur import LowerSchur  # noqa: E402
 
 
 def check(ksp: PETSc.KSP, what: str) -> int:
@@ -105,23 +110,17 @@ class LaggedLU:
         return its > self.max_it or self.cost > self.t_factor
 
 
-def _owned_is(W, sub: int, comm) -> PETSc.IS:
-    """Global PETSc indices of the owned dofs of sub-space ``sub`` of the mixed space ``W``."""
-    _, local = W.sub(sub).collapse()
-    imap, bs = W.dofmap.index_map, W.dofmap.index_map_bs
-    local = np.asarray(local, dtype=np.int64)
-    owned = local[local < imap.size_local * bs]
-    return PETSc.IS().createGeneral(np.sort(owned + imap.local_range[0] * bs).astype(PETSc.IntType), comm=comm)
-
-
 #: the options ``make_ksp`` put into the database itself (a user's option is never overwritten)
 _OURS: dict[str, str] = {}
 
 
-def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: float = 1e-4) -> PETSc.KSP:
+def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: float = 1e-4,
+             decoupled: bool = False) -> PETSc.KSP:
     """The KSP for the mixed system matrix ``A`` (not yet assembled); ``krylov`` needs
-    :func:`attach_schur` after the first assembly of ``A``. ``compression``: the BLR dropping tolerance
-    of ``compressed``."""
+    :func:`attach_schur` before its first solve. ``compression``: the BLR dropping tolerance of
+    ``compressed``; ``decoupled``: ``A`` has no couplings between the velocity components
+    (:func:`venosus.threed.components.decoupled_matrix`), so ``krylov`` preconditions each component's
+    block on its own (:class:`venosus.threed.lower_schur.LowerSchur`)."""
     if kind not in SOLVERS:
         raise InputError(f"linear solver {kind!r}: expected one of {SOLVERS}")
     comm = A.getComm()
@@ -150,25 +149,21 @@ def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: 
         ksp.setTolerances(rtol=rtol, atol=1e-50, max_it=max_it)
         ksp.setGMRESRestart(100)
         ksp.setInitialGuessNonzero(True)
-        pc.setType("fieldsplit")
-        pc.setFieldSplitIS(("u", _owned_is(W, 0, comm)), ("p", _owned_is(W, 1, comm)))
-        pc.setFieldSplitType(PETSc.PC.CompositeType.SCHUR)
-        pc.setFieldSplitSchurFactType(PETSc.PC.FieldSplitSchurFactType.LOWER)
-        pc.setFieldSplitSchurPreType(PETSc.PC.FieldSplitSchurPreType.A11)  # replaced by attach_schur
-        for key, value in (("u_ksp_type", "preonly"), ("u_pc_type", "bjacobi"), ("p_ksp_type", "preonly")):
-            if not opts.hasName(f"ns_fieldsplit_{key}"):  # defaults; the options database wins
-                opts[f"ns_fieldsplit_{key}"] = value
+        components, pressure = owned_index_sets(W, comm)
+        if decoupled:  # a velocity block per component (the matrix has no couplings between them)
+            velocity = components
+        else:
+            velocity = [PETSc.IS().createGeneral(np.sort(np.concatenate([c.getIndices() for c in components])),
+                                                 comm=comm)]
+            for c in components:
+                c.destroy()
+        pc.setType("python")
+        pc.setPythonContext(LowerSchur(velocity, pressure))
     ksp.setFromOptions()
     return ksp
 
 
 def attach_schur(pc: PETSc.PC, ctx) -> None:
-    """Put the Schur preconditioner ``ctx`` (a :class:`venosus.threed.schur.SchurPreconditioner`) on the
-    Schur split of the field split ``pc`` of a ``krylov`` KSP, its matrix assembled."""
-    pc.setUp()
-    sub = pc.getFieldSplitSubKSP()[1]
-    sub.setType("preonly")
-    pc = sub.getPC()
-    pc.setType("python")
-    pc.setPythonContext(ctx)
-    sub.setUp()
+    """Give the Schur preconditioner ``ctx`` (a :class:`venosus.threed.schur.SchurPreconditioner`) to the
+    lower Schur factorisation ``pc`` of a ``krylov`` KSP (:class:`venosus.threed.lower_schur.LowerSchur`)."""
+    pc.getPythonContext().schur = ctx

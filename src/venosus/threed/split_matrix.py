@@ -10,6 +10,9 @@ when ``c`` changes (backward Euler to BDF2, a new step size) or the mesh moved
 full element blocks, so the patterns agree). Two matrices of the mixed space's pattern, not three: ``M`` is
 assembled into ``A`` itself while ``C`` is formed. Dirichlet rows: ``A_var`` gets them with a unit
 diagonal, ``K`` and ``M`` with a zero one, so the sum has the rows of ``petsc.assemble_matrix(form, bcs)``.
+Both matrices are made by ``create`` (``petsc.create_matrix``, or
+:func:`venosus.threed.components.decoupled_matrix` for a form without couplings between the velocity
+components), so they share one pattern.
 """
 
 from __future__ import annotations
@@ -24,13 +27,14 @@ SAME = PETSc.Mat.Structure.SAME_NONZERO_PATTERN
 
 class SplitMatrix:
     """``A = A_var + K + c M`` (see the module docstring). ``forms``: compiled (var, const, mass);
-    ``pattern``: the compiled form whose sparsity all three share; ``bcs``: Dirichlet conditions."""
+    ``pattern``: the compiled form whose sparsity all three share; ``bcs``: Dirichlet conditions;
+    ``create``: makes a matrix for ``pattern``."""
 
-    def __init__(self, var, const, mass, pattern, bcs=()):
+    def __init__(self, var, const, mass, pattern, bcs=(), create=petsc.create_matrix):
         self.var, self.bcs = var, list(bcs)
         self._const, self._mass = const, mass
-        self.A = petsc.create_matrix(pattern)
-        self.C = petsc.create_matrix(pattern)
+        self.A = create(pattern)
+        self.C = create(pattern)
         self._c = None  # the c of C (None: C to be formed)
         #: wall time of the assemblies of ``A_var`` and the additions (s), and their count
         self.seconds = 0.0

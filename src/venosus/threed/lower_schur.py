@@ -1,0 +1,97 @@
+"""The ``krylov`` solver's preconditioner: a lower Schur factorisation of the P2-P1 flow matrix whose
+velocity block may be split into its components.
+
+For ``A = [[F, B^T], [B, 0]]`` (velocity rows first in the notation, the mixed space's own order in
+the vectors) the lower factorisation ``[[F, 0], [B, S]]`` is applied as ::
+
+    y_u = F~^-1 x_u,        y_p = S~^-1 (x_p - B y_u)
+
+with ``S~^-1`` the Schur complement approximation of :mod:`venosus.threed.schur` (pressure
+convection-diffusion or Cahouet-Chabard) and ``F~^-1`` one sweep of block-Jacobi ILU(0) (a block
+per rank) on the velocity block: on each velocity component's block ``F_ii`` when the matrix has no
+couplings between components (:func:`venosus.threed.components.decoupled_matrix`, every step of
+extrapolated convection), then ``F`` is block diagonal and this is exactly the ILU(0) of ``F`` in
+the mixed order, at a ninth of its entries per block; on the whole velocity block otherwise (Newton
+convection). It is what PETSc's ``PCFIELDSPLIT`` (Schur, lower) did before, without the copies it
+makes of ``F``, ``B`` and ``B^T``: only the blocks that are factorised and the pressure rows ``[B, 0]``
+are extracted (``createSubMatrix``, refreshed in place by :meth:`LowerSchur.setUp`). Measured on the
+bifurcation's grid 1 (case 2): the stored entries of the preconditioner 5.1 M -> 1.6 M
+(docs/threed.md, "Flow solvers and time schemes").
+
+The velocity blocks' solvers take the options prefix ``ns_fieldsplit_u_`` of the field split they
+replace (``-ns_fieldsplit_u_pc_type``, ``-ns_fieldsplit_u_sub_pc_factor_levels`` ...), one KSP per
+block.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from petsc4py import PETSc
+
+#: the options prefix of the velocity blocks' solvers (that of PCFIELDSPLIT's "u" split)
+VELOCITY_PREFIX = "ns_fieldsplit_u_"
+
+
+class LowerSchur:
+    """A ``PCPYTHON`` context: the lower Schur factorisation above on the PC's ``Pmat``. ``velocity``:
+    the index sets of the velocity blocks (one per component, or one of all velocity dofs);
+    ``pressure``: that of the pressure dofs; ``schur``: the Schur complement's ``PCPYTHON`` context
+    (:class:`venosus.threed.schur.SchurPreconditioner`, set by :func:`venosus.threed.linsolve.attach_schur`
+    before the first set-up)."""
+
+    def __init__(self, velocity: Sequence[PETSc.IS], pressure: PETSc.IS, schur=None):
+        self.velocity, self.pressure, self.schur = list(velocity), pressure, schur
+        self.blocks: list[PETSc.Mat | None] = [None] * len(self.velocity)
+        self.ksps: list[PETSc.KSP] = []
+        self.rows = None  # the pressure rows [B, 0] of the matrix
+        self._all = None  # the owned rows, as an index set (the columns of ``rows``)
+        self._r = None
+
+    def setUp(self, pc) -> None:  # noqa: N802 (petsc4py's name)
+        if self.schur is None:
+            raise RuntimeError("LowerSchur: no Schur complement preconditioner attached")
+        A = pc.getOperators()[1]
+        comm = A.getComm()
+        if self._all is None:
+            lo, hi = A.getOwnershipRange()
+            self._all = PETSc.IS().createStride(hi - lo, first=lo, step=1, comm=comm)
+        for j, rows in enumerate(self.velocity):
+            self.blocks[j] = A.createSubMatrix(rows, rows, submat=self.blocks[j])
+        self.rows = A.createSubMatrix(self.pressure, self._all, submat=self.rows)
+        if not self.ksps:
+            for block in self.blocks:
+                ksp = PETSc.KSP().create(comm)
+                ksp.setOptionsPrefix(VELOCITY_PREFIX)
+                ksp.setType("preonly")
+                ksp.getPC().setType("bjacobi")
+                ksp.setOperators(block)
+                ksp.setFromOptions()
+                self.ksps.append(ksp)
+            self._r = self.rows.createVecLeft()
+        for ksp, block in zip(self.ksps, self.blocks):
+            ksp.setOperators(block)
+            ksp.setUp()
+
+    def apply(self, pc, x: PETSc.Vec, y: PETSc.Vec) -> None:
+        yp = y.getSubVector(self.pressure)
+        yp.set(0.0)
+        y.restoreSubVector(self.pressure, yp)
+        for rows, ksp in zip(self.velocity, self.ksps):
+            xu, yu = x.getSubVector(rows), y.getSubVector(rows)
+            ksp.solve(xu, yu)
+            x.restoreSubVector(rows, xu)
+            y.restoreSubVector(rows, yu)
+        self.rows.mult(y, self._r)  # B y_u (the pressure part of y is zero)
+        xp = x.getSubVector(self.pressure)
+        self._r.aypx(-1.0, xp)      # x_p - B y_u
+        x.restoreSubVector(self.pressure, xp)
+        yp = y.getSubVector(self.pressure)
+        self.schur.apply(None, self._r, yp)
+        y.restoreSubVector(self.pressure, yp)
+
+    def destroy(self, pc=None) -> None:  # (petsc4py calls it with the PC when the PC is destroyed)
+        for obj in (*self.blocks, *self.ksps, self.rows, self._all, self._r):
+            if obj is not None:
+                obj.destroy()
+        self.blocks, self.ksps = [None] * len(self.velocity), []

@@ -9,10 +9,9 @@ are nonzero: on grid 1 of the bifurcation 2.93 M stored entries, 1.61 M of them 
 two velocity components. Only Newton's linearisation of the convection, ``((u . grad) u^k, v)``,
 couples the components.
 
-:func:`decoupled_matrix` makes the matrix of a form with the pattern of the mixed space less those
-couplings (velocity component ``i`` against component ``j != i``); the assemblers still insert whole
-element blocks, and PETSc is told to drop entries outside the pattern
-(``MAT_NEW_NONZERO_LOCATIONS = False``), which for such a form are zeros. Its products and its
+:func:`decoupled_matrix` makes a matrix with the pattern of the mixed space less those couplings
+(velocity component ``i`` against component ``j != i``), from the cells' dofs; the assemblers still insert whole element blocks, and PETSc is told to drop entries
+outside the pattern (``MAT_NEW_NONZERO_LOCATIONS = False``), which for such a form are zeros. Its products and its
 factorisations then read half the entries, and the velocity block of the ``krylov`` solver's
 preconditioner is three scalar blocks (:mod:`venosus.threed.lower_schur`), each a ninth of the
 vector block. :func:`owned_index_sets` gives the global indices of each component's and the
@@ -22,7 +21,6 @@ pressure's owned dofs, in increasing order (the rows of a ``createSubMatrix``).
 from __future__ import annotations
 
 import numpy as np
-from dolfinx.fem import petsc
 from petsc4py import PETSc
 
 
@@ -52,42 +50,37 @@ def owned_index_sets(W, comm) -> tuple[list[PETSc.IS], PETSc.IS]:
     return [index_set(c) for c in range(gdim)], index_set(gdim)
 
 
-def _codes_of(owned: np.ndarray, columns: np.ndarray, comm) -> np.ndarray:
-    """The codes of the global dofs ``columns`` from each rank's ``owned`` codes: an owned row's columns
-    include dofs this rank neither owns nor ghosts (the other ranks' cells add to the row)."""
-    g = PETSc.Vec().createMPI((owned.size, None), comm=comm)
-    g.setArray(owned.astype(PETSc.ScalarType))
-    need = np.unique(columns)
-    seq = PETSc.Vec().createSeq(need.size, comm=PETSc.COMM_SELF)
-    where = PETSc.IS().createGeneral(need.astype(PETSc.IntType), comm=PETSc.COMM_SELF)
-    scatter = PETSc.Scatter().create(g, where, seq, None)
-    scatter.scatter(g, seq, PETSc.InsertMode.INSERT_VALUES, PETSc.ScatterMode.FORWARD)
-    out = np.rint(seq.getArray(readonly=True)).astype(np.int8)[np.searchsorted(need, columns)]
-    for obj in (g, seq, where, scatter):
-        obj.destroy()
-    return out
+def _cell_blocks(W) -> list[np.ndarray]:
+    """For each velocity component ``c``: per cell, the component's and the pressure's dofs of the cell
+    (local numbering), the index sets of the blocks the pattern keeps."""
+    p = W.sub(1).dofmap.list
+    return [np.ascontiguousarray(np.hstack([W.sub(0).sub(c).dofmap.list, p]), dtype=np.int32)
+            for c in range(W.mesh.geometry.dim)]
 
 
-def decoupled_matrix(form, W) -> PETSc.Mat:
-    """A matrix for the compiled bilinear ``form`` on ``W x W`` with the sparsity pattern of the mixed
-    space less the entries between two different velocity components; entries assembled there are
-    dropped (so ``form`` must have none: no Newton convection). Its local-to-global maps are those
-    of ``petsc.create_matrix(form)``, so the DOLFINx assemblers fill it."""
-    full = petsc.assemble_matrix(form)  # every element block inserted, zeros too: the whole pattern
-    full.assemble()
-    ai, aj, _ = full.getValuesCSR()
+def decoupled_matrix(W) -> PETSc.Mat:
+    """An assembled matrix (zeros) on ``W x W`` with the sparsity pattern of the mixed space less the
+    entries between two different velocity components -- for each cell and each component ``c``, the
+    pairs among that component's and the pressure's dofs of the cell -- and with the local-to-global
+    maps the DOLFINx assemblers use. Entries assembled outside the pattern are dropped afterwards, so
+    the forms assembled into it must have none there (no Newton convection). Its duplicates share
+    all of this."""
+    from dolfinx.cpp.la import SparsityPattern
+    from dolfinx.cpp.la.petsc import create_matrix
+
     imap, bs = W.dofmap.index_map, W.dofmap.index_map_bs
-    codes = component_codes(W)
-    gdim = W.mesh.geometry.dim
-    col = _codes_of(codes[: imap.size_local * bs], aj, full.getComm())
-    m = ai.size - 1  # the owned rows, in the order of the owned dofs
-    rows = np.repeat(np.arange(m), np.diff(ai))
-    row = codes[rows]
-    keep = ~((row < gdim) & (col < gdim) & (row != col))
-    indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[keep], minlength=m))])
-    A = PETSc.Mat().createAIJ(full.getSizes(), csr=(indptr.astype(PETSc.IntType), aj[keep].astype(PETSc.IntType)),
-                              comm=full.getComm())
-    A.setLGMap(*full.getLGMap())
-    A.setOption(PETSc.Mat.Option.NEW_NONZERO_LOCATIONS, False)  # drop what falls outside the pattern
-    full.destroy()
+    comm = W.mesh.comm
+    blocks = _cell_blocks(W)
+    pattern = SparsityPattern(comm, [imap, imap], [bs, bs])
+    for cells in blocks:
+        for dofs in cells:
+            pattern.insert(dofs, dofs)
+    pattern.finalize()
+    A = create_matrix(comm, pattern)  # preallocated: the entries exist once set
+    for cells in blocks:
+        zeros = np.zeros(cells.shape[1] ** 2, dtype=PETSc.ScalarType)
+        for dofs in cells:
+            A.setValuesLocal(dofs, dofs, zeros, addv=PETSc.InsertMode.ADD_VALUES)
+    A.assemble()
+    A.setOption(PETSc.Mat.Option.NEW_NONZERO_LOCATIONS, False)  # from now on, drop what falls outside
     return A

@@ -191,9 +191,15 @@ class NavierStokes:
         # without Newton's term no form couples two velocity components: the matrices leave those
         # (zero) entries out, and the Krylov split preconditions each component alone
         self._decoupled = not newton
-        create = (lambda form: components.decoupled_matrix(form, W)) if self._decoupled else petsc.create_matrix
+        if self._decoupled:
+            template = components.decoupled_matrix(W)
+            create = (lambda _form: template.duplicate())
+        else:
+            create = petsc.create_matrix
         self._matrix = SplitMatrix(fem.form(a_var), fem.form(a_const), fem.form(rho * ufl.inner(u, v) * dx),
                                    self.a, self.bcs, create=create)
+        if self._decoupled:
+            template.destroy()
         self.A = self._matrix.A
         self.b = petsc.create_vector(W)
         self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it,

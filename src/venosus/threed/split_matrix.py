@@ -11,7 +11,7 @@ full element blocks, so the patterns agree). Two matrices of the mixed space's p
 assembled into ``A`` itself while ``C`` is formed. Dirichlet rows: ``A_var`` gets them with a unit
 diagonal, ``K`` and ``M`` with a zero one, so the sum has the rows of ``petsc.assemble_matrix(form, bcs)``.
 Both matrices are made by ``create`` (``petsc.create_matrix``, or
-:func:`venosus.threed.components.decoupled_matrix` for a form without couplings between the velocity
+:func:`venosus.threed.components.decoupled_matrix` for forms without couplings between the velocity
 components), so they share one pattern.
 """
 

@@ -82,5 +82,9 @@ def decoupled_matrix(W) -> PETSc.Mat:
         for dofs in cells:
             A.setValuesLocal(dofs, dofs, zeros, addv=PETSc.InsertMode.ADD_VALUES)
     A.assemble()
-    A.setOption(PETSc.Mat.Option.NEW_NONZERO_LOCATIONS, False)  # from now on, drop what falls outside
+    # from now on drop what falls outside the pattern, and skip added zeros before looking for their
+    # place (the assemblers add whole element blocks, two thirds of whose velocity entries are zeros:
+    # without this, an assembly on 2 ranks took 40 % longer than into the full pattern)
+    A.setOption(PETSc.Mat.Option.NEW_NONZERO_LOCATIONS, False)
+    A.setOption(PETSc.Mat.Option.IGNORE_ZERO_ENTRIES, True)
     return A

@@ -7,7 +7,7 @@ form, Bessel functions)."""
 import pytest
 
 pytest.importorskip("mpi4py")
-from mpi4py import MPI  # noqa: E402
+from mpi4py import MPI  # noqa: E402, F401 (before DOLFINx)
 
 pytest.importorskip("dolfinx")
 pytest.importorskip("gmsh")
@@ -15,21 +15,15 @@ pytest.importorskip("gmsh")
 import numpy as np  # noqa: E402
 
 from venosus.errors import InputError  # noqa: E402
+from tests.threed.tube import CASE, COMM  # noqa: E402
+from tests.threed.tube import mesh as _tube_mesh  # noqa: E402
+from tests.threed.tube import solver as _solver  # noqa: E402
 from venosus.threed import fluid, pipe  # noqa: E402
-
-CASE = pipe.PipeCase(h=0.7e-3)
-COMM = MPI.COMM_WORLD
 
 
 @pytest.fixture(scope="module")
 def tube():
-    return pipe.pipe_mesh(COMM, CASE)
-
-
-def _solver(tube, **kw):
-    return fluid.NavierStokes(tube.mesh, tube.facet_tags, {"in": pipe.TAG_IN, "out": pipe.TAG_OUT}, pipe.TAG_WALL,
-                      fluid.FluidParams(rho=CASE.rho, mu=CASE.mu, **kw), outlets=("out",),
-                      no_tangential=("in", "out"))
+    return _tube_mesh()
 
 
 def test_split_assembly_equals_the_full_form(tube):

@@ -8,7 +8,7 @@ ILU(0) of the whole block is that of each component's block, so the component sp
 import pytest
 
 pytest.importorskip("mpi4py")
-from mpi4py import MPI  # noqa: E402
+from mpi4py import MPI  # noqa: E402, F401 (before DOLFINx)
 
 pytest.importorskip("dolfinx")
 pytest.importorskip("gmsh")
@@ -16,21 +16,19 @@ pytest.importorskip("gmsh")
 import numpy as np  # noqa: E402
 from petsc4py import PETSc  # noqa: E402
 
-from venosus.threed import components, fluid, lower_schur, pipe  # noqa: E402
-
-CASE = pipe.PipeCase(h=0.7e-3)
-COMM = MPI.COMM_WORLD
+from tests.threed.tube import COMM  # noqa: E402
+from tests.threed.tube import mesh as _tube_mesh  # noqa: E402
+from tests.threed.tube import solver as _solver  # noqa: E402
+from venosus.threed import components, lower_schur  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def tube():
-    return pipe.pipe_mesh(COMM, CASE)
+    return _tube_mesh()
 
 
 def _krylov(tube, convection):
-    ns = fluid.NavierStokes(tube.mesh, tube.facet_tags, {"in": pipe.TAG_IN, "out": pipe.TAG_OUT}, pipe.TAG_WALL,
-                            fluid.FluidParams(rho=CASE.rho, mu=CASE.mu, solver="krylov", scheme="bdf2",
-                                              convection=convection), outlets=("out",), no_tangential=("in", "out"))
+    ns = _solver(tube, solver="krylov", scheme="bdf2", convection=convection)
     swirl = (lambda x: np.vstack([0.1 + 20 * x[1], 5 * x[2], -3 * x[1]]))
     ns._w_ext.interpolate(swirl)
     ns.u_k.interpolate(swirl)

@@ -41,13 +41,14 @@ def test_pipe_womersley_on_two_ranks_matches_serial(tmp_path, solver):
 def test_the_schur_preconditioner_on_two_ranks(tmp_path):
     """tests/threed/test_schur.py's matrix checks under ``mpirun -n 2``: there the collapsed pressure
     space owns other dofs than the mixed space, which the permutation into the field split's order must
-    follow (the matrices built on Q against the same ones cut from W, after an update and a mesh move)."""
+    follow (the matrices built on Q against the same ones cut from W, after an update and a mesh move);
+    and its steady tube with both Schur approximations (Hagen-Poiseuille within 1 %)."""
     here = pathlib.Path(__file__).parent
     run = subprocess.run([str(MPIRUN), "-n", "2", sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                          str(here / "test_schur.py"), "-k", "pressure_matrices or update_follows or negative"],
+                          str(here / "test_schur.py"), "-k", "pressure_matrices or update_follows or negative or steady_tube"],
                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert run.stdout.count("3 passed") == 2, run.stdout[-3000:]
+    assert run.stdout.count("5 passed") == 2, run.stdout[-3000:]
 
 
 @pytest.mark.skipif(MPIRUN is None, reason="mpirun not found")

@@ -187,11 +187,12 @@ def test_both_schur_approximations_give_the_womersley_answer_of_the_lu(kind, wom
         assert res[key] == pytest.approx(ref[key], rel=1e-3, abs=1e-6)
 
 
-@pytest.mark.skipif(COMM.size > 1, reason="the Krylov split stalls on the steady tube on 2 ranks (docs/threed.md)")
 @pytest.mark.parametrize("kind", ["pcd", "cc"])
 def test_the_steady_tube_converges_with_both_schur_approximations(kind):
     """The Stokes-like steady march (dt = 1 s, so the viscous part of the approximation dominates): the
     Hagen-Poiseuille pressure drop with the lumped outlet within 1 % (closed form, pipe.run_steady);
-    with the row-sum lumped pressure mass GMRES stalled here."""
+    with the row-sum lumped pressure mass GMRES stalled here. On 2 ranks (tests/threed/test_mpi.py) the
+    first step's preconditioner, of the Stokes matrix at rest, failed on its Newton matrices until a
+    failed solve on a preconditioner of an earlier iteration was repeated on a new one."""
     res = pipe.run_steady(COMM, pipe.PipeCase(h=0.6e-3), solver="krylov", schur=kind)
     assert res["err_dp"] < 0.01 and res["err_Q"] < 0.01

@@ -239,7 +239,10 @@ class NavierStokes:
         self.t = 0.0
         self.last_iterations = 0
         self.linear_iterations = 0  # Krylov iterations of the last step (all solves)
-        self.refactorised_after_failure = 0  # lagged LU: solves that failed on a lagged factorisation
+        # solves that failed on a lagged factorisation (lagged LU) or on a preconditioner of an earlier
+        # iteration's matrix (krylov, Newton convection) and were repeated on a new one
+        self.refactorised_after_failure = 0
+        self._krylov_stale = False  # krylov: the preconditioner is of an earlier matrix of the step
         #: accumulated wall time (s) of the matrix and vector assemblies, the linear solves, the
         #: factorisations (lagged LU, with its unit-pressure responses) and the lumped-end coupling
         self.timers = {"assembly": 0.0, "solve": 0.0, "factorisation": 0.0, "coupling": 0.0}
@@ -302,12 +305,17 @@ class NavierStokes:
 
     def _linear_solve(self, rhs: PETSc.Vec, x: PETSc.Vec, what: str) -> None:
         t0 = time.perf_counter()
-        guess = x.copy() if self._lag is not None and not self._lag.fresh else None
+        lagged = (self._lag is not None and not self._lag.fresh) or (self._kends is not None and self._krylov_stale)
+        guess = x.copy() if lagged else None
         self.ksp.solve(rhs, x)
         if guess is not None and self.ksp.getConvergedReason() <= 0:
-            # a lagged factorisation too far from the current matrix: refactorise it, solve again
+            # a lagged factorisation, or a Krylov preconditioner of an earlier iteration's matrix, too far
+            # from the current matrix: build it again, solve again
             self.linear_iterations += self.ksp.getIterationNumber()
-            self._factorise()
+            if self._lag is not None:
+                self._factorise()
+            else:
+                self._rebuild_krylov_preconditioner()
             guess.copy(x)
             self.ksp.solve(rhs, x)
             self.refactorised_after_failure += 1
@@ -444,6 +452,7 @@ class NavierStokes:
         for it in range(1, prm.max_iter + 1):
             if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
                 self._assemble_matrix()
+                self._krylov_stale = it > 1  # the preconditioner is the first iteration's
             else:
                 refresh = False  # G of this matrix is known
             if lagged:
@@ -498,10 +507,10 @@ class NavierStokes:
         for it in range(1, prm.max_iter + 1):
             if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
                 self._assemble_matrix()
+                self._krylov_stale = it > 1  # the preconditioner is the first iteration's
             if it == 1:  # the step's preconditioner, kept for its later iterations
                 t0 = time.perf_counter()
-                self._schur.update()
-                kends.woodbury.rebuild()
+                self._rebuild_krylov_preconditioner()
                 if kends.G is None or self._steps_since_G >= prm.jacobian_every:
                     self.linear_iterations += kends.responses(RESPONSE_RTOL, f"t = {self.t:.4f} s: ")
                     self._steps_since_G = 0
@@ -531,6 +540,12 @@ class NavierStokes:
             if res_c < prm.rtol and within and (self._extrapolated or (it > 1 and res_u < prm.rtol)):
                 return it, P
         raise self._not_converged(res_u, res_c)
+
+    def _rebuild_krylov_preconditioner(self) -> None:
+        """The Krylov split (and the convection of its Schur approximation) for the current matrix."""
+        self._schur.update()
+        self._kends.woodbury.rebuild()
+        self._krylov_stale = False
 
     def _correct(self, ends: Callable, names: list, P: np.ndarray, steps: int) -> tuple[np.ndarray, float, bool]:
         """The relative interface residual of the current solution at face pressures ``P``, after up to

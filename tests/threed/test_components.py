@@ -16,14 +16,8 @@ pytest.importorskip("gmsh")
 import numpy as np  # noqa: E402
 
 from tests.threed.tube import COMM  # noqa: E402
-from tests.threed.tube import mesh as _tube_mesh  # noqa: E402
 from tests.threed.tube import solver as _solver  # noqa: E402
 from venosus.threed import components  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def tube():
-    return _tube_mesh()
 
 
 def _swirl(x):

@@ -16,14 +16,8 @@ import numpy as np  # noqa: E402
 
 from venosus.errors import InputError  # noqa: E402
 from tests.threed.tube import CASE, COMM  # noqa: E402
-from tests.threed.tube import mesh as _tube_mesh  # noqa: E402
 from tests.threed.tube import solver as _solver  # noqa: E402
 from venosus.threed import fluid, pipe  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def tube():
-    return _tube_mesh()
 
 
 def test_split_assembly_equals_the_full_form(tube):

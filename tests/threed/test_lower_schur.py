@@ -17,14 +17,8 @@ import numpy as np  # noqa: E402
 from petsc4py import PETSc  # noqa: E402
 
 from tests.threed.tube import COMM  # noqa: E402
-from tests.threed.tube import mesh as _tube_mesh  # noqa: E402
 from tests.threed.tube import solver as _solver  # noqa: E402
 from venosus.threed import components, lower_schur  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def tube():
-    return _tube_mesh()
 
 
 def _krylov(tube, convection):

@@ -10,8 +10,9 @@ two velocity components. Only Newton's linearisation of the convection, ``((u . 
 couples the components.
 
 :func:`decoupled_matrix` makes a matrix with the pattern of the mixed space less those couplings
-(velocity component ``i`` against component ``j != i``), from the cells' dofs; the assemblers still insert whole element blocks, and PETSc is told to drop entries
-outside the pattern (``MAT_NEW_NONZERO_LOCATIONS = False``), which for such a form are zeros. Its products and its
+(velocity component ``i`` against component ``j != i``), from the cells' dofs; the assemblers still
+insert whole element blocks, and PETSc is told to drop entries outside the pattern
+(``MAT_NEW_NONZERO_LOCATIONS = False``), which for such a form are zeros. Its products and its
 factorisations then read half the entries, and the velocity block of the ``krylov`` solver's
 preconditioner is three scalar blocks (:mod:`venosus.threed.lower_schur`), each a ninth of the
 vector block. :func:`owned_index_sets` gives the global indices of each component's and the

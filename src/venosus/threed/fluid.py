@@ -452,7 +452,6 @@ class NavierStokes:
         for it in range(1, prm.max_iter + 1):
             if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
                 self._assemble_matrix()
-                self._krylov_stale = it > 1  # the preconditioner is the first iteration's
             else:
                 refresh = False  # G of this matrix is known
             if lagged:

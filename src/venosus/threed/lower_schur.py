@@ -15,7 +15,7 @@ the mixed order, at a ninth of its entries per block; on the whole velocity bloc
 convection). It is what PETSc's ``PCFIELDSPLIT`` (Schur, lower) did before, without the copies it
 makes of ``F``, ``B`` and ``B^T``: only the blocks that are factorised and the pressure rows ``[B, 0]``
 are extracted (``createSubMatrix``, refreshed in place by :meth:`LowerSchur.setUp`). Measured on the
-bifurcation's grid 1 (case 2): the stored entries of the preconditioner 5.1 M -> 1.6 M
+bifurcation's grid 1 (case 2): the stored entries of the preconditioner 5.34 M -> 1.87 M
 (docs/threed.md, "Flow solvers and time schemes").
 
 The velocity blocks' solvers take the options prefix ``ns_fieldsplit_u_`` of the field split they

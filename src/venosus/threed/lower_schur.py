@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 from petsc4py import PETSc
 
 #: the options prefix of the velocity blocks' solvers (that of PCFIELDSPLIT's "u" split)
@@ -46,7 +47,10 @@ class LowerSchur:
         self.ksps: list[PETSc.KSP] = []
         self.rows = None  # the pressure rows [B, 0] of the matrix
         self._all = None  # the owned rows, as an index set (the columns of ``rows``)
-        self._r = None
+        self._r = self._yp = None  # pressure work vectors: x_p - B y_u, and y_p
+        self._local: list[np.ndarray] = []  # the velocity blocks' rows, as local (owned) positions
+        self._p_local = None  # the pressure rows, as local positions
+        self._work: list[tuple[PETSc.Vec, PETSc.Vec]] = []  # each velocity block's x and y
 
     def setUp(self, pc) -> None:  # noqa: N802 (petsc4py's name)
         if self.schur is None:
@@ -68,30 +72,45 @@ class LowerSchur:
                 ksp.setOperators(block)
                 ksp.setFromOptions()
                 self.ksps.append(ksp)
-            self._r = self.rows.createVecLeft()
+            self._r, self._yp = self.rows.createVecLeft(), self.rows.createVecLeft()
+            lo, hi = A.getOwnershipRange()
+            self._local = [_positions(rows, lo, hi) for rows in self.velocity]
+            self._p_local = _positions(self.pressure, lo, hi)
+            self._work = [block.createVecs() for block in self.blocks]
         for ksp, block in zip(self.ksps, self.blocks):
             ksp.setOperators(block)
             ksp.setUp()
 
     def apply(self, pc, x: PETSc.Vec, y: PETSc.Vec) -> None:
-        yp = y.getSubVector(self.pressure)
-        yp.set(0.0)
-        y.restoreSubVector(self.pressure, yp)
-        for rows, ksp in zip(self.velocity, self.ksps):
-            xu, yu = x.getSubVector(rows), y.getSubVector(rows)
-            ksp.solve(xu, yu)
-            x.restoreSubVector(rows, xu)
-            y.restoreSubVector(rows, yu)
+        # the blocks' rows are owned, so their parts of x and y are gathered and put back by local
+        # indexing: Vec.getSubVector of a general index set built a new scatter graph at every call
+        # (grid 2: 6.2 s of a solve's 25.7 s)
+        xa = x.getArray(readonly=True)
+        with y as ya:
+            ya[self._p_local] = 0.0
+            for idx, ksp, (bx, by) in zip(self._local, self.ksps, self._work):
+                with bx as b:
+                    b[:] = xa[idx]
+                ksp.solve(bx, by)
+                ya[idx] = by.getArray(readonly=True)
         self.rows.mult(y, self._r)  # B y_u (the pressure part of y is zero)
-        xp = x.getSubVector(self.pressure)
-        self._r.aypx(-1.0, xp)      # x_p - B y_u
-        x.restoreSubVector(self.pressure, xp)
-        yp = y.getSubVector(self.pressure)
-        self.schur.apply(None, self._r, yp)
-        y.restoreSubVector(self.pressure, yp)
+        with self._r as r:
+            np.subtract(xa[self._p_local], r, out=r)  # x_p - B y_u
+        self.schur.apply(None, self._r, self._yp)
+        with y as ya:
+            ya[self._p_local] = self._yp.getArray(readonly=True)
 
     def destroy(self, pc=None) -> None:  # (petsc4py calls it with the PC when the PC is destroyed)
-        for obj in (*self.blocks, *self.ksps, self.rows, self._all, self._r):
+        for obj in (*self.blocks, *self.ksps, self.rows, self._all, self._r, self._yp,
+                    *(v for pair in self._work for v in pair)):
             if obj is not None:
                 obj.destroy()
-        self.blocks, self.ksps = [None] * len(self.velocity), []
+        self.blocks, self.ksps, self._work = [None] * len(self.velocity), [], []
+
+
+def _positions(rows: PETSc.IS, lo: int, hi: int) -> np.ndarray:
+    """The local positions of the owned global ``rows`` (``lo <= rows < hi``) in an owned array."""
+    idx = rows.getIndices().astype(np.intp) - lo
+    if idx.size and (idx.min() < 0 or idx.max() >= hi - lo):
+        raise RuntimeError("LowerSchur: a block's rows are not all owned by this rank")
+    return idx

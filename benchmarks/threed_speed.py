@@ -15,6 +15,13 @@ a step, ramp included) and ``peak_rss_MiB_per_rank`` come from the run's ``timin
         --schemes bdf2 --convections extrapolated
 
 Results go to ``benchmarks/results/threed_speed.json`` and a Markdown table on stdout.
+
+Whole runs are tabulated from their output folders instead (``--summaries``, no run): the measured
+seconds per cycle after the ramp, the peak memory of all ranks and the clinical numbers of each
+``dv cfd`` run, with the speed and memory against the first folder's::
+
+    .venv/bin/python benchmarks/threed_speed.py --summaries out/lagged_r2 out/krylov_r2 \
+        --out benchmarks/results/threed_cycles_grid3.json
 """
 
 from __future__ import annotations
@@ -60,6 +67,44 @@ def run_one(grid, ranks, solver, ramp, steps, timeout, scheme="be", convection="
         return {"error": (p.stderr or p.stdout).strip().splitlines()[-1] if (p.stderr or p.stdout) else "no output"}
 
 
+def tabulate(folders: list[str], out: pathlib.Path) -> int:
+    """The table of whole ``dv cfd`` runs from their summary.json files (the first row is the reference
+    of the ratios). A folder without a summary, or a run that did not finish its cycle, is an error."""
+    rows = []
+    for folder in folders:
+        path = pathlib.Path(folder) / "summary.json"
+        if not path.is_file():
+            print(f"--summaries: {path} does not exist (run dv cfd --out {folder} first)", file=sys.stderr)
+            return 2
+        s = json.loads(path.read_text())
+        t = s["timing"]
+        if s.get("truncated"):
+            print(f"--summaries: {path} is of a run stopped by --steps, not a whole cycle", file=sys.stderr)
+            return 2
+        rows.append({"folder": folder, "grid": s["grid"], "dofs": t["dofs"], "ranks": t["ranks"],
+                     "solver": t["solver"], "scheme": t["scheme"], "convection": t["convection"],
+                     "steps": t["steps"], "run_min": t["run_s"] / 60, "s_per_step": t["seconds_per_step"],
+                     "s_per_step_after_ramp": t["seconds_per_step_after_ramp"],
+                     "s_per_cycle_after_ramp": t["seconds_per_cycle_after_ramp"],
+                     "peak_GB_all_ranks": sum(t["peak_rss_MiB_per_rank"]) / 1024,
+                     "factorisations": t["factorisations"], "linear_iterations": t["linear_iterations"],
+                     **{k: s[k] for k in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "h_DVout", "h_LPV")}})
+    ref = rows[0]
+    print("| grid (unknowns) | ranks | solver, scheme, convection | run min | s/step after ramp | s/cycle after "
+          "ramp | speed vs row 1 | peak GB (all ranks) | memory vs row 1 | factorisations, iterations | "
+          "h_DVin / split / PIV_DVin |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['grid']} ({r['dofs']}) | {r['ranks']} | {r['solver']}, {r['scheme']}, {r['convection']} | "
+              f"{r['run_min']:.1f} | {r['s_per_step_after_ramp']:.2f} | {r['s_per_cycle_after_ramp']:.0f} | "
+              f"{ref['s_per_cycle_after_ramp'] / r['s_per_cycle_after_ramp']:.2f}x | {r['peak_GB_all_ranks']:.2f} | "
+              f"{r['peak_GB_all_ranks'] / ref['peak_GB_all_ranks']:.0%} | {r['factorisations']}, "
+              f"{r['linear_iterations']} | {r['h_DVin']:.4f} / {r['Qsplit_DV_IUV']:.4f} / {r['PIV_DVin']:.4f} |")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(rows, indent=2))
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grids", type=int, nargs="+", default=[1, 2])
@@ -73,7 +118,12 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--out", default=str(pathlib.Path(__file__).parent / "results" / "threed_speed.json"))
+    ap.add_argument("--summaries", nargs="+", metavar="DIR",
+                    help="tabulate these finished dv cfd runs' summary.json (the first is the reference) "
+                         "instead of running")
     args = ap.parse_args(argv)
+    if args.summaries:
+        return tabulate(args.summaries, pathlib.Path(args.out))
     rows = []
     print("| grid | cells | dofs | ranks | solver | scheme | convection | s/step | s/cycle (extrapolated) | "
           "it./step | GMRES it./step | factorisations | assembly / solve / factor. share | peak MiB/rank | setup s |")

@@ -14,89 +14,38 @@ flow reversal stable.
 
 Implicit lumped coupling. Every lumped block of :mod:`venosus.lumped` gives, for one backward-Euler
 step, ``P_i = a_i + b_i Q_i`` exactly (:func:`venosus.lumped.linearise`), with ``Q_i`` the outward face
-flow. ``ends(Q, P3) -> {face: (a, b)}`` supplies these coefficients every Picard iteration from the
-latest face flows ``Q*`` and mean pressures ``P*`` (Eq. 8.18: the characteristic impedance may
-depend on ``P*``, Eq. 8.25). Within an iteration the discrete problem is linear, so its solution for
-face pressures ``P`` is ``x(P) = x0 + sum_i (P_i - P0_i) y_i`` where ``y_i`` solves the system for a unit
-pressure on face i; the face flows are ``Q = Q0 + G (P - P0)`` with ``G_ji = Q_j(y_i)``. The coupled
-face pressures then solve the 3 x 3 system ``(I - diag(b) G) P = a + diag(b) (Q0 - G P0)`` (a Newton
-step on the interface, exact when ``G`` is current; when ``a, b`` depend on ``P*`` through
-``Zc(P*)``, their finite-difference derivative, with ``P* ~ P``, joins the Jacobian; the direct solver refreshes ``G`` every
-iteration from its factorisation, the lagged-LU solver with each new factorisation (``y_i`` by one
-back-substitution): the latter makes it an interface quasi-Newton method, which changes the path, not
-the converged answer). The Krylov solver instead has the ends in its operator: each linear solve is
-of ``A + U diag(b~) F^T`` with the face laws linearised about the latest iterate
-(:mod:`venosus.threed.end_operator`, :func:`venosus.threed.interface_solve.linearised`), so a linear
-step with linear ends is one solve; its ``y_i`` (every ``jacobian_every`` steps) serve its
-preconditioner and the interface Newton steps that the ends' ``Zc(P*)`` may still need. A step has
-converged when the relative velocity update and the relative interface residual ``P - (a + b Q)`` are
-below ``rtol`` (with extrapolated convection, where the step is linear, the interface residual
-alone); otherwise :class:`~venosus.errors.ConvergenceError`. Linear solvers:
-:mod:`venosus.threed.linsolve`.
+flow. ``ends(Q, P3) -> {face: (a, b)}`` supplies these coefficients every iteration from the latest
+face flows ``Q*`` and mean pressures ``P*`` (Eq. 8.18: the characteristic impedance may depend on
+``P*``, Eq. 8.25). The LU solvers close the coupling by Newton steps of the interface between linear
+solves (:mod:`venosus.threed.lu_step`), the Krylov solver has the ends in its operator
+(:mod:`venosus.threed.krylov_step`). A step has converged when the relative velocity update and the
+relative interface residual ``P - (a + b Q)`` are below ``rtol`` (with extrapolated convection, where
+the step is linear, the interface residual alone); otherwise :class:`~venosus.errors.ConvergenceError`.
+Linear solvers: :mod:`venosus.threed.linsolve`; parameters: :mod:`venosus.threed.fluid_params`.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 import ufl
-from dolfinx import fem, la
+from dolfinx import fem
 from dolfinx.fem import petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed import choices, components, interface_solve, linsolve, schur
+from venosus.threed import choices, components, linsolve, schur
 from venosus.threed.end_operator import KrylovEnds
+from venosus.threed.fluid_params import FluidParams
+from venosus.threed.krylov_step import OperatorIteration
+from venosus.threed.lu_step import InterfaceIteration
 from venosus.threed.split_matrix import SplitMatrix
 
-
-@dataclass(frozen=True)
-class FluidParams:
-    rho: float = 1060.0     # kg/m^3 (Sec. 8.2.2)
-    mu: float = 4.0e-3      # Pa s (4.0 cP)
-    dt: float = 5.0e-3      # s (Sec. 8.2.2)
-    beta: float = 1.0       # backflow stabilisation factor
-    rtol: float = 1e-5      # nonlinear tolerance (relative velocity update and interface residual)
-    max_iter: int = 40
-    quadrature_degree: int = 4
-    solver: str = "direct"  # "direct" (MUMPS), "lagged" (GMRES + lagged MUMPS LU), "compressed" (the same,
-    #                         single precision with block low-rank compression), "krylov" (Schur split), or
-    #                         "auto" (lagged or compressed by the number of unknowns: choices.resolve)
-    scheme: str = "be"      # time levels: "be" (backward Euler) or "bdf2" (second order)
-    ksp_rtol: float = 1e-8  # lagged and Krylov: relative tolerance of each linear solve
-    ksp_max_it: int = 400   # lagged and Krylov
-    refactor_every: int = 50  # lagged only: steps between factorisations at most
-    lag_max_it: int = 40    # lagged only: refactorise after a solve that needed more GMRES iterations
-    jacobian_every: int = 10  # krylov only: steps between refreshes of the unit-pressure responses
-    schur: str = "pcd"      # krylov only: Schur complement approximation, "pcd" or "cc" (venosus.threed.schur)
-    compression: float = 1e-4  # compressed only: block low-rank dropping tolerance of the factors (MUMPS CNTL(7))
-    newton: bool = True     # implicit convection: Newton linearisation; False: Picard (Oseen)
-    convection: str = "implicit"  # "implicit" (iterated to rtol) or "extrapolated" (w from the last two
-    #                               levels: one matrix per step, the iterations only close the lumped coupling)
-
-    def __post_init__(self):
-        choices.check(self.solver, self.scheme, self.convection, self.schur)
-        for name in ("refactor_every", "lag_max_it", "max_iter", "ksp_max_it"):
-            if getattr(self, name) < 1:
-                raise InputError(f"fluid parameter {name} must be >= 1, got {getattr(self, name)}")
-        if not 0 < self.compression < 0.1:
-            raise InputError(f"fluid parameter compression must be in (0, 0.1), got {self.compression}")
-        for name in ("rho", "mu", "dt", "rtol", "ksp_rtol"):
-            if not getattr(self, name) > 0:
-                raise InputError(f"fluid parameter {name} must be > 0, got {getattr(self, name)}")
-
-
-#: krylov with extrapolated convection: Newton steps of the interface along the unit-pressure responses
-#: before a step solves again (a choice: the ends' Zc(P*) needs one or two)
-CORRECTIONS = 3
-#: krylov: relative tolerance of the unit-pressure responses (a choice: they serve the preconditioner and
-#: the interface corrections, whose steps are ~1e-5 of the pressures, so 1e-4 puts their error on the
-#: solution near 1e-9, below that of the solves, ``ksp_rtol``)
-RESPONSE_RTOL = 1e-4
+__all__ = ["FluidParams", "NavierStokes"]
 
 
 def _rho_dt(rho: float, alpha, k_dt):
@@ -105,7 +54,7 @@ def _rho_dt(rho: float, alpha, k_dt):
     return lambda: rho * float(alpha.value) / float(k_dt.value)
 
 
-class NavierStokes:
+class NavierStokes(InterfaceIteration, OperatorIteration):
     """Rigid-or-moving-mesh incompressible flow with named pressure faces.
 
     ``faces``: name -> facet tag of each pressure face; ``wall``: tag of the no-slip wall;
@@ -327,44 +276,6 @@ class NavierStokes:
         if self._lag is not None and self._lag.solved(its, time.perf_counter() - t0):
             self._refactor = True
 
-    def _factorise(self) -> None:
-        """Lagged LU: factorise the current matrix and take the unit-pressure responses ``y_i``, hence
-        ``G``, from that factorisation (one back-substitution each, no GMRES). The compressed LU's
-        factors are not exact enough for ``G`` (single precision on a matrix whose velocity and
-        pressure rows differ by many orders of magnitude: measured, the interface residual of grid 2
-        stalled at 0.28), so its ``y_i`` are GMRES solves on the new factorisation."""
-        t0 = time.perf_counter()
-        pc = self._lag.factorise()
-        if self.params.solver == "lagged":
-            self._unit_responses(lambda k, rhs, y: pc.apply(rhs, y))
-        else:
-            def gmres(k, rhs, y):
-                y.set(0.0)
-                self.ksp.solve(rhs, y)
-                self.linear_iterations += linsolve.check(
-                    self.ksp, f"t = {self.t:.4f} s: unit-pressure response of face {k} ({self.params.solver})")
-            self._unit_responses(gmres)
-        self._refactor = False
-        self.timers["factorisation"] += time.perf_counter() - t0
-
-    def _refresh_jacobian(self) -> None:
-        """Unit-pressure responses y_i by full linear solves, and the interface Jacobian."""
-        self._unit_responses(lambda k, rhs, y: self._linear_solve(rhs, y, f"unit-pressure response of face {k}"))
-
-    def _unit_responses(self, solve) -> None:
-        """``y_i = solve(-f_i)`` for a unit pressure on each face i, then ``G_ji = Q_j(y_i)``."""
-        rhs = self.b.duplicate()
-        for k in self.faces:
-            self._fvec[k].copy(rhs)
-            rhs.scale(-1.0)
-            # a unit-pressure response is an increment: zero Dirichlet values (also on a moving wall)
-            petsc.set_bc(rhs, self.bcs, alpha=0.0)
-            solve(k, rhs, self._y[k])
-        rhs.destroy()
-        names = list(self.faces)
-        self._G = np.array([[self._fvec[j].dot(self._y[i]) for i in names] for j in names])
-        self._steps_since_G = 0
-
     def _solve_rhs(self) -> None:
         t0 = time.perf_counter()
         b = self.b
@@ -440,130 +351,3 @@ class NavierStokes:
             f"(velocity update {res_u:.2e}, interface residual {res_c:.2e}, tol {prm.rtol:.0e})",
             iterations=prm.max_iter, residual=max(res_u, res_c))
 
-    def _iterate_interface(self, ends: Callable, names: list, P: np.ndarray) -> tuple[int, np.ndarray]:
-        """The LU solvers' iteration of a step: linear solves for the face pressures ``P``, each followed by a
-        Newton step of the interface on ``G`` (the module docstring). Returns (iterations, P)."""
-        prm = self.params
-        lagged = prm.solver in choices.LAGGED
-        refresh = True
-        if lagged and (self._G is None or self._steps_since_G >= prm.refactor_every):
-            self._refactor = True
-        res_u = res_c = np.inf
-        for it in range(1, prm.max_iter + 1):
-            if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
-                self._assemble_matrix()
-            else:
-                refresh = False  # G of this matrix is known
-            if lagged:
-                if self._refactor:
-                    self._factorise()
-                elif self._extrapolated and it == 1:  # the step's matrix is final: its exact G (GMRES)
-                    self._refresh_jacobian()
-            elif refresh:  # direct: G of every new matrix
-                self._refresh_jacobian()
-            u_old = self.u_k.x.petsc_vec.copy()
-            for k, val in zip(names, P):
-                self.P[k].value = val
-            self._solve_rhs()
-            x = self.w_h.x.petsc_vec
-            self._split()
-            Q0 = np.array([self._fvec[k].dot(x) for k in names])
-            t0 = time.perf_counter()
-            P3 = {k: self.mean_pressure(k) for k in names}
-            dP, r = interface_solve.newton_update(ends, names, P, Q0, self._G, P3)
-            self.timers["coupling"] += time.perf_counter() - t0
-            for k, d in zip(names, dP):
-                x.axpy(d, self._y[k])
-            P = P + dP
-            self._split()
-            u_old.axpy(-1.0, self.u_k.x.petsc_vec)  # la.norm: PETSc caches norms of array-modified vectors
-            res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
-            res_c = float(np.max(np.abs(r))) / interface_solve.residual_scale(P)
-            u_old.destroy()
-            self._check_finite(res_u, res_c, it)
-            if it > 1 and res_u < prm.rtol and res_c < prm.rtol:
-                break
-        else:
-            raise self._not_converged(res_u, res_c)
-        return it, P
-
-    def _iterate_in_operator(self, ends: Callable, names: list, P: np.ndarray,
-                             P_pred: np.ndarray) -> tuple[int, np.ndarray]:
-        """The Krylov solver's iteration of a step: every linear solve has the lumped ends in its operator
-        (:mod:`venosus.threed.end_operator`), linearised about the latest iterate -- face pressures, flows
-        and mean pressures ``P*`` (:func:`~venosus.threed.interface_solve.linearised`); at the first
-        iteration about the predicted face pressures ``P_pred`` (the step's extrapolation) with the offset
-        ``P* - P`` of the last level, whose solution ``w_h`` holds with its face pressures ``P`` -- so the
-        face pressures come with the solve. With extrapolated convection the step is one linear problem:
-        it has converged when the interface residual is below ``rtol``, after at most :data:`CORRECTIONS`
-        Newton steps of the interface along the unit-pressure responses (the ends' ``Zc(P*)``; a further
-        solve, from the moved solution, when they do not suffice or cost more than the solve's
-        tolerance, :meth:`_correct`); with implicit convection also the relative velocity update.
-        Returns (iterations, P)."""
-        prm, kends = self.params, self._kends
-        x = self.w_h.x.petsc_vec
-        res_u = res_c = np.inf
-        for it in range(1, prm.max_iter + 1):
-            if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
-                self._assemble_matrix()
-                self._krylov_stale = it > 1  # the preconditioner is the first iteration's
-            if it == 1:  # the step's preconditioner, kept for its later iterations
-                t0 = time.perf_counter()
-                self._rebuild_krylov_preconditioner()
-                if kends.G is None or self._steps_since_G >= prm.jacobian_every:
-                    self.linear_iterations += kends.responses(RESPONSE_RTOL, f"t = {self.t:.4f} s: ")
-                    self._steps_since_G = 0
-                kends.measure_errors()
-                self.timers["solve"] += time.perf_counter() - t0
-            t0 = time.perf_counter()
-            Q = np.array([self._fvec[k].dot(x) for k in names])
-            P3 = np.array([self.mean_pressure(k) for k in names])
-            if it == 1:  # about the predicted face pressures, with the faces' offset P* - P of the last level
-                P, P3 = P_pred, P_pred + (P3 - P)
-            a, b = interface_solve.linearised(ends, names, P, Q, P3)
-            kends.op.set_slopes(b)
-            for k, val in zip(names, a):
-                self.P[k].value = val
-            self.timers["coupling"] += time.perf_counter() - t0
-            u_old = self.u_k.x.petsc_vec.copy()
-            self._solve_rhs()
-            self._split()
-            t0 = time.perf_counter()
-            P = a + b * np.array([self._fvec[k].dot(x) for k in names])
-            P, res_c, within = self._correct(ends, names, P, CORRECTIONS if self._extrapolated else 0)
-            self.timers["coupling"] += time.perf_counter() - t0
-            u_old.axpy(-1.0, self.u_k.x.petsc_vec)
-            res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
-            u_old.destroy()
-            self._check_finite(res_u, res_c, it)
-            if res_c < prm.rtol and within and (self._extrapolated or (it > 1 and res_u < prm.rtol)):
-                return it, P
-        raise self._not_converged(res_u, res_c)
-
-    def _rebuild_krylov_preconditioner(self) -> None:
-        """The Krylov split (and the convection of its Schur approximation) for the current matrix."""
-        self._schur.update()
-        self._kends.woodbury.rebuild()
-        self._krylov_stale = False
-
-    def _correct(self, ends: Callable, names: list, P: np.ndarray, steps: int) -> tuple[np.ndarray, float, bool]:
-        """The relative interface residual of the current solution at face pressures ``P``, after up to
-        ``steps`` Newton steps of the interface that move the solution along the unit-pressure responses
-        (``x += dP_k y_k``). Such a move adds at most ``sum |dP_k| e_k`` to the residual of the linear
-        system (:meth:`~venosus.threed.end_operator.KrylovEnds.move`); the moves are within budget while
-        their sum stays below what the solve itself left, ``ksp_rtol |b|``, so that the solution is one of the linear system to the
-        solver's tolerance. Beyond it the step solves once more, from the moved solution (a few
-        iterations). Returns (P, relative residual, within budget)."""
-        x = self.w_h.x.petsc_vec
-        budget, spent = self.params.ksp_rtol * self.b.norm(), 0.0
-        for n in range(steps + 1):
-            Q = np.array([self._fvec[k].dot(x) for k in names])
-            P3 = {k: self.mean_pressure(k) for k in names}
-            dP, r = interface_solve.newton_update(ends, names, P, Q, self._kends.G, P3)
-            res = float(np.max(np.abs(r))) / interface_solve.residual_scale(P)
-            if res < self.params.rtol or n == steps:
-                return P, res, spent <= budget
-            spent += self._kends.move(x, dP)
-            P = P + dP
-            self._split()
-        raise AssertionError("unreachable")

@@ -120,6 +120,7 @@ def test_cfd_negative_a_wave_extra_exits_2_before_meshing(tmp_path, capsys, no_m
     (["--cycles", "0"], "--cycles 0"), (["--cycles", "51"], "--cycles 51"), (["--ramp", "-0.1"], "--ramp"),
     (["--fields-every", "-1"], "--fields-every -1"), (["--wave-speed", "0"], "--wave-speed"),
     (["--wave-speed", "nan"], "--wave-speed"), (["--steps", "3"], "--steps 3"),
+    (["--ksp-rtol", "0.1"], "--ksp-rtol"), (["--ksp-rtol", "0"], "--ksp-rtol"),
 ])
 def test_cfd_bad_numbers_exit_2_before_meshing(tmp_path, capsys, no_meshing, argv, needle):
     err = one_line_error(capsys, ["dv", "cfd", *argv, "--out", str(tmp_path / "o")])

@@ -45,7 +45,7 @@ def test_timing_splits_a_step_and_reports_peak_memory(three_steps):
     assert split["assembly"] > 0 and split["solve"] + split["factorisation"] > 0 and split["output"] > 0
     rss = t["peak_rss_MiB_per_rank"]
     assert len(rss) == MPI.COMM_WORLD.size and all(100 < m < 64 * 1024 for m in rss)
-    assert t["solver"] == "lagged" and t["scheme"] == "bdf2"
+    assert t["solver"] == "lagged" and t["scheme"] == "bdf2" and t["ksp_rtol"] == 1e-8
 
 
 def test_bad_config_values_are_refused():
@@ -60,3 +60,5 @@ def test_bad_config_values_are_refused():
         cfd.CFDConfig(convection="newton")
     with pytest.raises(InputError, match="schur 'lsc': expected one of pcd, cc"):
         cfd.CFDConfig(schur="lsc")
+    with pytest.raises(InputError, match=r"ksp_rtol must be in \[1e-14, 1e-3\], got 0.01"):
+        cfd.CFDConfig(ksp_rtol=1e-2)

@@ -51,6 +51,9 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
     c.add_argument("--schur", choices=SCHUR_CHOICES, default="pcd",
                    help="krylov only: the Schur complement approximation, pcd (pressure convection-diffusion, "
                         "default) or cc (Cahouet-Chabard)")
+    c.add_argument("--ksp-rtol", type=float, default=1e-8, metavar="RTOL",
+                   help="lagged, compressed, krylov: each linear solve's residual relative to its right-hand "
+                        "side (default 1e-8; docs/threed.md, Flow solvers, for what a looser one changes)")
     c.add_argument("--steps", type=int, default=None, metavar="N",
                    help="stop after N time steps (timing; summary.json then holds the last steps run, "
                         "with truncated: true)")
@@ -89,6 +92,7 @@ def flow_config(args, min_steps: int):
     fields_every = _int_in(getattr(args, "fields_every", 0), "--fields-every", 0, 10_000)
     if args.steps is not None:
         _int_in(args.steps, "--steps", min_steps, 1_000_000)
+    check_number(args.ksp_rtol, "--ksp-rtol", lo=1e-14, hi=1e-3)
     if args.wave_speed is not None:
         check_number(args.wave_speed, "--wave-speed", lo=0.0, hi=100.0, lo_open=True, unit="m/s")
     if args.ivc_waveform:
@@ -97,7 +101,7 @@ def flow_config(args, min_steps: int):
     ends_cal = dv_calibrate.ends_calibration(args)
     cfg = CFDConfig(case=args.case, grid=args.grid, dv_cells=args.dv_cells, cycles=args.cycles, t_ramp=args.ramp,
                     solver=args.solver, scheme=args.scheme, convection=args.convection, schur=args.schur,
-                    max_steps=args.steps,
+                    ksp_rtol=args.ksp_rtol, max_steps=args.steps,
                     wave_speed_m_s=args.wave_speed, geometry=_overrides(args),
                     fields_every=fields_every, ivc_waveform=args.ivc_waveform or "",
                     A_wave_extra_mmHg=args.a_wave_extra_mmhg, wave_speed_table=args.wave_speed_table,

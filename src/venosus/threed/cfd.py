@@ -76,6 +76,7 @@ class CFDConfig:
     scheme: str = "be"           # time levels: "be" (backward Euler) or "bdf2"
     convection: str = "implicit"  # "implicit" (iterated within a step) or "extrapolated" (a linear step)
     schur: str = "pcd"           # krylov only: Schur approximation, "pcd" or "cc" (venosus.threed.schur)
+    ksp_rtol: float = 1e-8       # lagged, compressed and krylov: relative tolerance of each linear solve (of |b|)
     wave_speed_m_s: float | None = None
     wave_speed_table: str = ""   # folder of 'dv wall-static' tables (Zc(P) of the static analysis); "": tube model
     Rc_HeR_mmHg_s_ml: float | None = None  # None: Table 8.3; else the calibrated value of ``calibration``
@@ -91,6 +92,8 @@ class CFDConfig:
         if self.max_steps is not None and self.max_steps < 1:
             raise InputError(f"max_steps must be >= 1, got {self.max_steps}")
         choices.check(self.solver, self.scheme, self.convection, self.schur)
+        if not 1e-14 <= self.ksp_rtol <= 1e-3:
+            raise InputError(f"ksp_rtol must be in [1e-14, 1e-3], got {self.ksp_rtol:g}")
         from venosus.threed.mesh import dv_resolved
 
         dv_resolved(self.grid, self.dv_cells)  # the grid and the DV cells checked at load time
@@ -155,7 +158,7 @@ def _setup(comm, cfg: CFDConfig) -> _Model:
     geom, calibration = mesh_mod.calibrated(comm, Bifurcation.from_case(cfg.case, **cfg.geometry))
     data, facts = mesh_mod.bifurcation_mesh(comm, geom, mesh_mod.dv_resolved(cfg.grid, cfg.dv_cells))
     params = fluid.FluidParams(dt=cfg.dt, solver=cfg.solver, scheme=cfg.scheme, convection=cfg.convection,
-                               schur=cfg.schur)
+                               schur=cfg.schur, ksp_rtol=cfg.ksp_rtol)
     # backflow stabilisation on all three faces: on Gamma_IUV it acts on the inflow (w.n < 0) and
     # adds rho/2 (u.n)^2 there (a total-pressure-like inlet, ~0.05 mmHg at the IUV velocities);
     # without it grid 1 diverged at t = 0.675 s (case 1), as the coarse pipe did at its inflow face
@@ -255,6 +258,7 @@ def _timing(comm, t_setup: float, t_run: float, sched: _Schedule, hist: History,
             "solver": model.ns.params.solver, "scheme": model.ns.params.scheme,
             "convection": model.ns.params.convection,
             "schur": model.ns.params.schur if model.ns.params.solver == "krylov" else None,
+            "ksp_rtol": model.ns.params.ksp_rtol if model.ns.params.solver != "direct" else None,
             "setup_s": t_setup, "run_s": t_run, "steps": n_total, "ranks": comm.size,
             "seconds_per_step": t_run / n_total, "seconds_per_cycle": t_run / n_total * n_cycle,
             "seconds_per_step_after_ramp": float(np.mean(after_ramp)),

@@ -79,6 +79,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from peers import appended, dist_version, have_ambit, machine, run_plan  # noqa: E402
 from peers import run_row as _run_row  # noqa: E402
+from venosus.threed.choices import CONVECTION  # noqa: E402 (no DOLFINx)
 
 #: the venosus solvers of the issue; those this venosus has (venosus.threed.choices.SOLVERS) are run
 VENOSUS_SOLVERS = ("lagged", "direct", "krylov", "projection")
@@ -411,8 +412,8 @@ def run_row(spec: dict, timeout: float) -> dict:
 
 def _fmt(row: dict) -> str:
     name = {"venosus": "venosus", "ambit-fe": "ambit-fe"}[row["code"]]
-    if row.get("convection") == "extrapolated" and row["code"] == "venosus":
-        name += " (extrapolated convection)"
+    if row.get("convection", "implicit") != "implicit" and row["code"] == "venosus":
+        name += f" ({row['convection']} convection)"
     if "error" in row:
         return f"| {name} | {row['solver']} | {row['scheme']} | | | failed: {row['error'][:160]} | | | | | |"
     it = row.get("iterations_per_step")
@@ -430,7 +431,7 @@ def main(argv=None) -> int:
     ap.add_argument("--solvers", nargs="+", default=None, choices=VENOSUS_SOLVERS,
                     help="venosus solvers (default: those of lagged, direct, krylov, projection this venosus has)")
     ap.add_argument("--schemes", nargs="+", default=list(SCHEMES), choices=SCHEMES)
-    ap.add_argument("--convections", nargs="+", default=["implicit"], choices=("implicit", "extrapolated"),
+    ap.add_argument("--convections", nargs="+", default=["implicit"], choices=CONVECTION,
                     help="venosus rows: the convection of each (default: implicit)")
     ap.add_argument("--timeout", type=float, default=3600, help="per row, s")
     ap.add_argument("--out", default=str(pathlib.Path(__file__).parent / "results" / "peer_womersley.json"))

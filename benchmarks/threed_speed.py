@@ -17,8 +17,9 @@ a step, ramp included) and ``peak_rss_MiB_per_rank`` come from the run's ``timin
 Results go to ``benchmarks/results/threed_speed.json`` and a Markdown table on stdout.
 
 Whole runs are tabulated from their output folders instead (``--summaries``, no run): the measured
-seconds per cycle after the ramp, the peak memory of all ranks and the clinical numbers of each
-``dv cfd`` run, with the speed and memory against the first folder's::
+seconds per cycle after the ramp, the peak memory of all ranks, the clinical numbers of each
+``dv cfd`` run and the step-to-step alternation of Vmax at the isthmus (``step_oscillation``), with the
+speed and memory against the first folder's::
 
     .venv/bin/python benchmarks/threed_speed.py --summaries out/lagged_r2 out/krylov_r2 \
         --out benchmarks/results/threed_cycles_grid3.json
@@ -27,13 +28,14 @@ seconds per cycle after the ramp, the peak memory of all ranks and the clinical 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import pathlib
 import subprocess
 import sys
 import tempfile
 
-from venosus.threed.choices import SCHUR_CHOICES, SOLVERS  # no DOLFINx
+from venosus.threed.choices import CONVECTION, SCHEMES, SCHUR_CHOICES, SOLVERS  # no DOLFINx
 
 BIN = pathlib.Path(sys.executable).parent
 
@@ -67,6 +69,22 @@ def run_one(grid, ranks, solver, ramp, steps, timeout, scheme="be", convection="
         return {"error": (p.stderr or p.stdout).strip().splitlines()[-1] if (p.stderr or p.stdout) else "no output"}
 
 
+def alternation(folder: pathlib.Path, summary: dict) -> float | None:
+    """The step-to-step alternation of Vmax at the isthmus section DVin_0 over the last cycle
+    (``step_oscillation`` of the summary; from history.csv for a summary written before it had one)."""
+    from venosus.threed import report  # no DOLFINx
+
+    if summary.get("step_oscillation"):
+        return summary["step_oscillation"].get("DVin_0")
+    path = folder / "history.csv"
+    if not path.is_file():
+        return None
+    with open(path, newline="") as f:
+        vmax = [float(row["DVin_0_Vmax"]) for row in csv.DictReader(f)]
+    n_cycle = round(summary["extra"]["period_s"] / summary["dt_s"])
+    return report.step_oscillation(vmax[-(n_cycle + 1):])
+
+
 def tabulate(folders: list[str], out: pathlib.Path) -> int:
     """The table of whole ``dv cfd`` runs from their summary.json files (the first row is the reference
     of the ratios). A folder without a summary, or a run that did not finish its cycle, is an error."""
@@ -88,18 +106,20 @@ def tabulate(folders: list[str], out: pathlib.Path) -> int:
                      "s_per_cycle_after_ramp": t["seconds_per_cycle_after_ramp"],
                      "peak_GB_all_ranks": sum(t["peak_rss_MiB_per_rank"]) / 1024,
                      "factorisations": t["factorisations"], "linear_iterations": t["linear_iterations"],
-                     **{k: s[k] for k in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "h_DVout", "h_LPV")}})
+                     **{k: s[k] for k in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "h_DVout", "h_LPV")},
+                     "alternation_DVin_0": alternation(pathlib.Path(folder), s)})
     ref = rows[0]
     print("| grid (unknowns) | ranks | solver, scheme, convection | run min | s/step after ramp | s/cycle after "
           "ramp | speed vs row 1 | peak GB (all ranks) | memory vs row 1 | factorisations, iterations | "
-          "h_DVin / split / PIV_DVin |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "h_DVin / split / PIV_DVin | Vmax alternation at DVin_0 |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['grid']} ({r['dofs']}) | {r['ranks']} | {r['solver']}, {r['scheme']}, {r['convection']} | "
               f"{r['run_min']:.1f} | {r['s_per_step_after_ramp']:.2f} | {r['s_per_cycle_after_ramp']:.0f} | "
               f"{ref['s_per_cycle_after_ramp'] / r['s_per_cycle_after_ramp']:.2f}x | {r['peak_GB_all_ranks']:.2f} | "
               f"{r['peak_GB_all_ranks'] / ref['peak_GB_all_ranks']:.0%} | {r['factorisations']}, "
-              f"{r['linear_iterations']} | {r['h_DVin']:.4f} / {r['Qsplit_DV_IUV']:.4f} / {r['PIV_DVin']:.4f} |")
+              f"{r['linear_iterations']} | {r['h_DVin']:.4f} / {r['Qsplit_DV_IUV']:.4f} / {r['PIV_DVin']:.4f} | "
+              f"{'-' if r['alternation_DVin_0'] is None else format(r['alternation_DVin_0'], '.4f')} |")
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=2))
     return 0
@@ -110,8 +130,8 @@ def main(argv=None):
     ap.add_argument("--grids", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--solvers", nargs="+", default=["lagged"], choices=SOLVERS)
-    ap.add_argument("--schemes", nargs="+", default=["be"], choices=("be", "bdf2"))
-    ap.add_argument("--convections", nargs="+", default=["implicit"], choices=("implicit", "extrapolated"))
+    ap.add_argument("--schemes", nargs="+", default=["be"], choices=SCHEMES)
+    ap.add_argument("--convections", nargs="+", default=["implicit"], choices=CONVECTION)
     ap.add_argument("--schurs", nargs="+", default=["pcd"], choices=SCHUR_CHOICES,
                     help="the krylov solver's Schur approximations (pcd, cc); the other solvers run once")
     ap.add_argument("--ramp", type=float, default=0.05)

@@ -39,6 +39,31 @@ def test_the_table_of_whole_runs_gives_speed_and_memory_against_the_first(tmp_pa
     assert "| 1.00x | 8.00 | 100% |" in rows[-2]
     stored = json.loads(out.read_text())
     assert [r["peak_GB_all_ranks"] for r in stored] == [8.0, 2.0]
+    assert [r["alternation_DVin_0"] for r in stored] == [None, None]  # neither summary nor history has it
+
+
+def test_the_table_reads_the_alternation_from_the_summary_or_from_the_history(tmp_path, capsys):
+    """A summary with ``step_oscillation`` gives its DVin_0 value; one without it (written before the key
+    existed) gets it from history.csv's last cycle: a constant Vmax plus 0.1 (-1)^n has second differences
+    of 0.4 in magnitude, std 0.4, over 4 x the mean 1.0: 0.1 (the step before the cycle is its start;
+    87 samples, so the mean is 1 + 0.1 / 87 and the value 0.1 / 1.00115)."""
+    _summary(tmp_path / "new", "krylov", 500.0, [1024.0])
+    s = json.loads((tmp_path / "new" / "summary.json").read_text())
+    s["step_oscillation"] = {"DVin_0": 0.25}
+    (tmp_path / "new" / "summary.json").write_text(json.dumps(s))
+    _summary(tmp_path / "old", "krylov", 500.0, [1024.0])
+    s = json.loads((tmp_path / "old" / "summary.json").read_text())
+    s.update({"dt_s": 0.005, "extra": {"period_s": 0.43}})  # 86 steps a cycle
+    (tmp_path / "old" / "summary.json").write_text(json.dumps(s))
+    smooth_ramp = ["0.5"] * 40  # the ramp: left out of the last cycle's 87 samples
+    cycle = [f"{1.0 + 0.1 * (-1) ** n}" for n in range(87)]
+    (tmp_path / "old" / "history.csv").write_text("t_s,DVin_0_Vmax\n" + "".join(
+        f"{0.005 * (i + 1)},{v}\n" for i, v in enumerate(smooth_ramp + cycle)))
+    assert _script().tabulate([str(tmp_path / "new"), str(tmp_path / "old")], tmp_path / "t.json") == 0
+    stored = json.loads((tmp_path / "t.json").read_text())
+    assert stored[0]["alternation_DVin_0"] == 0.25
+    assert stored[1]["alternation_DVin_0"] == pytest.approx(0.1 / (1 + 0.1 / 87), rel=1e-4)
+    assert capsys.readouterr().out.splitlines()[-1].endswith("| 0.0999 |")
 
 
 @pytest.mark.parametrize("case", ["missing", "truncated"])

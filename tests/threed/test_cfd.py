@@ -15,7 +15,7 @@ pytest.importorskip("gmsh")
 from tests.conftest import TABLES, read_table  # noqa: E402
 from tests.fetal.circuit_estimate import estimate  # noqa: E402
 from venosus.fetal.case import FetalCase  # noqa: E402
-from venosus.threed import cfd  # noqa: E402
+from venosus.threed import cfd, report  # noqa: E402
 
 CSV = TABLES / "table_8_4_parametric_study.csv"
 
@@ -45,6 +45,10 @@ def test_case1_grid1_one_cycle(case1):
         assert set(header) <= set(on_disk)
     assert on_disk["model"] == "CFD" and on_disk["DPI_DVin"] is None
     assert on_disk["periodicity"] is None  # one cycle: nothing to compare
+    # implicit convection: no step-to-step alternation of Vmax (a sine resolved at w dt = 0.073 gives
+    # 9.4e-4 times its relative amplitude, report.step_oscillation; the bound leaves room for harmonics)
+    assert on_disk["oscillating"] == [] and set(on_disk["step_oscillation"]) == set(report.SECTIONS)
+    assert max(on_disk["step_oscillation"].values()) < 0.01
     # the UV compartment delivers Q0 = 96.7 ml/min on average (Eq. 8.21); one cycle after a 0.2 s ramp
     # the UV compliance (0.3 ml/mmHg, time constant ~0.5 s with the network) has not settled: 5 %
     assert res["extra"]["Q_IUV_ml_min"] == pytest.approx(96.7, rel=0.05)

@@ -63,8 +63,9 @@ def test_the_decoupled_matrix_equals_the_full_assembly_with_two_thirds_of_the_ve
     assert nz < 0.5 * nz_full
 
 
-def test_newton_convection_keeps_the_full_pattern(tube):
-    ns = _solver(tube, solver="lagged", convection="implicit")
+@pytest.mark.parametrize("convection", ["implicit", "linearised"])
+def test_newton_convection_keeps_the_full_pattern(tube, convection):
+    ns = _solver(tube, solver="lagged", convection=convection)
     assert not ns._decoupled
     from dolfinx.fem import petsc
 

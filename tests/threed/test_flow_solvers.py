@@ -20,13 +20,16 @@ from tests.threed.tube import solver as _solver  # noqa: E402
 from venosus.threed import fluid, pipe  # noqa: E402
 
 
-def test_split_assembly_equals_the_full_form(tube):
+@pytest.mark.parametrize("convection", ["implicit", "linearised"])
+def test_split_assembly_equals_the_full_form(tube, convection):
     """For backward Euler, then BDF2 (alpha = 3/2), then backward Euler again: the constant part
-    ``K + c M`` is formed again for each new ``c`` and the sum equals the full form each time."""
+    ``K + c M`` is formed again for each new ``c`` and the sum equals the full form each time (with
+    Newton's term about the iterate, or about the extrapolated velocity)."""
     from dolfinx.fem import petsc
 
-    ns = _solver(tube, solver="lagged")
-    ns.u_k.interpolate(lambda x: np.vstack([0.1 + 20 * x[1], 5 * x[2], 0 * x[0] - 3 * x[1]]))
+    ns = _solver(tube, solver="lagged", convection=convection)
+    swirl = (lambda x: np.vstack([0.1 + 20 * x[1], 5 * x[2], 0 * x[0] - 3 * x[1]]))
+    (ns._w_ext if convection == "linearised" else ns.u_k).interpolate(swirl)
     A_full = petsc.create_matrix(ns.a)
     for alpha in (1.0, 1.5, 1.0):
         ns._alpha.value = alpha
@@ -65,6 +68,28 @@ def test_extrapolated_convection_gives_the_implicit_answer():
     assert np.allclose(linear["history"]["dp_Pa"], implicit["history"]["dp_Pa"], rtol=5e-4)
     assert not np.allclose(linear["history"]["dp_Pa"], implicit["history"]["dp_Pa"], rtol=1e-7)
     assert abs(linear["err_dp"] - implicit["err_dp"]) < 1e-3
+
+
+def test_linearised_convection_is_one_linear_solve_closer_to_the_implicit_answer_than_extrapolated():
+    """Newton's linearisation of (u . grad) u about the extrapolated velocity w keeps the term
+    ((u - w) . grad) w that the extrapolated convection leaves out (what is left of the implicit
+    convection is ((u - w) . grad)(u - w), and the outlet's backflow term, still taken with w); and
+    like the extrapolated step it is one linear problem: the Krylov solver closes each step in one
+    solve (the tube's linear end). The pressure drop's distance to the implicit one after the start
+    (w of the first steps is the rest state): measured 3.0e-4 Pa against 1.25e-3 Pa (20 steps per
+    period), 7.0e-5 against 3.7e-4 (40): both second order, the linearised one 4-5 times closer."""
+    kw = {"scheme": "bdf2", "periods": 0.5}
+    implicit = _womersley(20, solver="lagged", **kw)
+    extrapolated = _womersley(20, solver="lagged", convection="extrapolated", **kw)
+    linearised = _womersley(20, solver="krylov", convection="linearised", **kw)
+    assert linearised["history"]["iterations"] == [1] * len(linearised["history"]["iterations"])
+    dp = np.asarray(implicit["history"]["dp_Pa"])
+    off_lin = np.max(np.abs(np.asarray(linearised["history"]["dp_Pa"]) - dp)[2:])
+    off_ext = np.max(np.abs(np.asarray(extrapolated["history"]["dp_Pa"]) - dp)[2:])
+    assert off_ext > 1e-5 * np.max(np.abs(dp))  # the extrapolation error is there to be reduced
+    assert off_lin < 0.35 * off_ext
+    for key in ("err_Q", "err_dp", "err_h"):
+        assert linearised[key] == pytest.approx(implicit[key], rel=2e-2, abs=1e-5)
 
 
 def test_fluid_params_refuse_unknown_names():
@@ -140,6 +165,7 @@ def test_auto_takes_the_compressed_lu_from_150k_unknowns_and_the_krylov_split_fr
     # with extrapolated convection the Krylov split already from AUTO_COMPRESSED_DOFS on
     assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS - 1, "extrapolated") == "lagged"
     assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS, "extrapolated") == "krylov"
+    assert choices.resolve("auto", choices.AUTO_COMPRESSED_DOFS, "linearised") == "krylov"
     assert choices.resolve("direct", 10**7) == "direct"          # an explicit choice is kept
     ns = _solver(tube, solver="auto")                              # the tube: about 10 k unknowns
     assert ns.dofs < choices.AUTO_COMPRESSED_DOFS and ns.params.solver == "lagged"

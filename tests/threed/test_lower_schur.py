@@ -32,11 +32,23 @@ def _krylov(tube, convection):
     return ns
 
 
-def _fieldsplit(ns) -> PETSc.PC:
+def _without_component_couplings(ns) -> PETSc.Mat:
+    """``ns.A`` less its entries between two velocity components: the same forms assembled into the
+    decoupled pattern, which drops them (venosus.threed.components)."""
+    from dolfinx.fem import petsc
+
+    A = components.decoupled_matrix(ns.W)
+    petsc.assemble_matrix(A, ns.a, bcs=ns.bcs)
+    A.assemble()
+    return A
+
+
+def _fieldsplit(ns, A=None) -> PETSc.PC:
+    A = ns.A if A is None else A
     comps, p = components.owned_index_sets(ns.W, COMM)
     u = comps[0].union(comps[1]).union(comps[2])
     pc = PETSc.PC().create(COMM)
-    pc.setOperators(ns.A, ns.A)
+    pc.setOperators(A, A)
     pc.setType("fieldsplit")
     pc.setFieldSplitIS(("u", u), ("p", p))
     pc.setFieldSplitType(PETSc.PC.CompositeType.SCHUR)
@@ -62,11 +74,15 @@ def _ours(ns) -> PETSc.PC:
     return pc
 
 
-@pytest.mark.parametrize("convection, blocks", [("extrapolated", 3), ("implicit", 1)])
+@pytest.mark.parametrize("convection, blocks", [("extrapolated", 3), ("implicit", 1), ("linearised", 3)])
 def test_the_lower_schur_factorisation_is_petscs_field_split(tube, convection, blocks):
+    """Linearised convection keeps the couplings between velocity components in the matrix, and its
+    preconditioner takes each component's diagonal block: PETSc's split of the same matrix without
+    those couplings (whose ILU(0) of the velocity block is then that of each component)."""
     ns = _krylov(tube, convection)
     assert ns._decoupled == (convection == "extrapolated")
-    ours, ref = _ours(ns), _fieldsplit(ns)
+    ref_matrix = _without_component_couplings(ns) if convection == "linearised" else None
+    ours, ref = _ours(ns), _fieldsplit(ns, ref_matrix)
     assert len(ours.getPythonContext().blocks) == blocks
     x = ns.A.createVecRight()
     rng = np.random.default_rng(7 + COMM.rank)
@@ -75,6 +91,11 @@ def test_the_lower_schur_factorisation_is_petscs_field_split(tube, convection, b
     ours.apply(x, y_ours)
     ref.apply(x, y_ref)
     comps, p = components.owned_index_sets(ns.W, COMM)
+    if ref_matrix is not None:  # the whole block's ILU(0) of the coupled matrix is another operator
+        y_whole = x.duplicate()
+        _fieldsplit(ns).apply(x, y_whole)
+        y_whole.axpy(-1.0, y_ref)
+        assert y_whole.norm() > 1e-6 * y_ref.norm()
     for iset in (*comps, p):  # each field on its own: velocity and pressure differ in scale
         a, b = y_ours.getSubVector(iset), y_ref.getSubVector(iset)
         d = a.copy()

@@ -215,6 +215,38 @@ def test_periodicity_of_a_synthetic_history():
     assert "one cycle only" in report.convergence_line(conv1)
 
 
+def test_step_oscillation_measures_a_step_to_step_alternation_on_a_smooth_waveform():
+    """A cycle of 86 steps of Vmax = 0.5 + 0.1 sin(w t) (w dt = 2 pi / 86) plus a (-1)^n: the measure
+    returns a / 0.5 up to the smooth part's second differences, std = 0.1 (w dt)^2 / sqrt(2) = 3.8e-4,
+    i.e. 1.9e-4 after the division by 4 x 0.5."""
+    n = np.arange(87)
+    smooth = 0.5 + 0.1 * np.sin(2 * np.pi * n / 86)
+    wdt = 2 * np.pi / 86
+    assert report.step_oscillation(smooth) == pytest.approx(0.1 * wdt**2 / np.sqrt(2) / 2.0, rel=0.05)
+    for a in (0.005, 0.05):
+        alt = smooth + a * (-1.0) ** n
+        assert report.step_oscillation(alt) == pytest.approx(a / 0.5, rel=0.02)
+    assert report.step_oscillation([1.0, 2.0]) == 0.0  # too short to have second differences
+
+
+def test_the_run_report_names_the_sections_whose_vmax_alternates():
+    hist, last_start, n_cycle, _, _ = synthetic_history(1)
+    clean = report.convergence(hist, last_start, n_cycle, 1, 96.7)
+    assert set(clean["step_oscillation"]) == set(report.DVIN)
+    assert max(clean["step_oscillation"].values()) < 1e-3 and clean["oscillating"] == []
+    assert "WARNING" not in report.convergence_line(clean)
+    vmax = np.asarray(hist["DVin_0_Vmax"])
+    hist["DVin_0_Vmax"] = list(vmax + 0.04 * (-1.0) ** np.arange(len(vmax)))  # 8 % of the mean 0.5
+    noisy = report.convergence(hist, last_start, n_cycle, 1, 96.7)
+    assert noisy["oscillating"] == ["DVin_0"]
+    assert noisy["step_oscillation"]["DVin_0"] == pytest.approx(0.08, rel=0.02)
+    line = report.convergence_line(noisy)
+    assert "WARNING" in line and "DVin_0 0.080" in line and "--convection linearised" in line
+    cut = report.convergence(hist, last_start, n_cycle, 1, 96.7, truncated=True)  # no closed cycle
+    assert cut["step_oscillation"] is None and cut["oscillating"] == []
+    assert "WARNING" not in report.convergence_line(cut)
+
+
 def test_the_jet_offset_of_a_shifted_profile_is_its_shift():
     """A Poiseuille profile whose axis is moved by a along e1 on a disc of radius R: the momentum-flux
     centroid of u^2 = (1 - r'^2/R^2)^2 over the disc lies at a (by symmetry about the moved axis, the

@@ -60,4 +60,4 @@ def test_the_decoupled_matrix_and_the_lower_schur_split_on_two_ranks(tmp_path):
                           str(here / "test_components.py"), str(here / "test_lower_schur.py")],
                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert run.stdout.count("6 passed") == 2, run.stdout[-3000:]
+    assert run.stdout.count("8 passed") == 2, run.stdout[-3000:]

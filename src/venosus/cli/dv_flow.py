@@ -38,7 +38,7 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
     c.add_argument("--ramp", type=float, default=0.2, metavar="S", help="initialisation ramp (s; default: 0.2)")
     c.add_argument("--solver", choices=SOLVER_CHOICES, default="auto",
                    help="auto (default): lagged below 150 k unknowns, compressed up to 1 M (krylov with "
-                        "--convection extrapolated), krylov from there on; "
+                        "--convection extrapolated or linearised), krylov from there on; "
                         "lagged: GMRES "
                         "preconditioned by a lagged MUMPS LU; compressed: the same with a single-precision "
                         "block-low-rank LU (half the memory, faster on fine grids); direct: LU every iteration; "
@@ -47,7 +47,9 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
                    help="time scheme: be (backward Euler, default) or bdf2 (second order)")
     c.add_argument("--convection", choices=CONVECTION, default="implicit",
                    help="implicit: the convection iterated to the tolerance in each step (default); extrapolated: "
-                        "the convecting velocity from the last two levels (one matrix per step)")
+                        "the convecting velocity from the last two levels (one matrix per step; alternates "
+                        "at the isthmus on grids 3-4); linearised: one Newton step about that velocity (one "
+                        "matrix per step, the velocity components coupled)")
     c.add_argument("--schur", choices=SCHUR_CHOICES, default="pcd",
                    help="krylov only: the Schur complement approximation, pcd (pressure convection-diffusion, "
                         "default) or cc (Cahouet-Chabard)")

@@ -70,11 +70,12 @@ class CFDConfig:
     dt: float = INPUTS.time_step_ms * MS  # s (Sec. 8.2.2)
     ivc_waveform: str = ""       # CSV t_over_T,PW replacing the built-in IVC waveform (Eq. 8.22)
     A_wave_extra_mmHg: float = 0.0  # raised end-diastolic pressure: extra A-wave height
-    solver: str = "auto"         # lagged LU, compressed (extrapolated: krylov) from 150 k dofs, krylov from 1 M
+    solver: str = "auto"         # lagged LU, compressed (a linear step: krylov) from 150 k dofs, krylov from 1 M
     #                              (choices.resolve); or "lagged",
     #                              "compressed", "direct", "krylov" (docs/threed.md, Flow solvers)
     scheme: str = "be"           # time levels: "be" (backward Euler) or "bdf2"
-    convection: str = "implicit"  # "implicit" (iterated within a step) or "extrapolated" (a linear step)
+    convection: str = "implicit"  # "implicit" (iterated within a step), "extrapolated" or "linearised"
+    #                               (a linear step; choices.CONVECTION)
     schur: str = "pcd"           # krylov only: Schur approximation, "pcd" or "cc" (venosus.threed.schur)
     ksp_rtol: float = 1e-8       # lagged, compressed and krylov: relative tolerance of each linear solve (of |b|)
     wave_speed_m_s: float | None = None
@@ -282,7 +283,7 @@ def _summary(cfg: CFDConfig, model: _Model, hist: History, sched: _Schedule, tim
                     "skew_toward_LPV": report.skew_toward_lpv(hist.profiles, model.samplers, geom),
                     "timing": timing, "config": asdict(cfg)})
     summary.update(report.convergence(hist.columns, sched.last_start, sched.n_cycle, cfg.cycles,
-                                      model.ecfg.Q0_ml_min))
+                                      model.ecfg.Q0_ml_min, truncated=sched.truncated))
     return summary
 
 

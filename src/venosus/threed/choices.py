@@ -6,7 +6,9 @@
   ``krylov`` (FGMRES with a Schur field split); ``LAGGED`` are the ones that keep a factorisation;
 * ``SCHEMES``: ``be`` (backward Euler) and ``bdf2`` (second-order backward differences);
 * ``CONVECTION``: ``implicit`` (the convection iterated to the tolerance within each step) and
-  ``extrapolated`` (the convecting velocity extrapolated from the last two levels: a linear step).
+  ``extrapolated`` (the convecting velocity extrapolated from the last two levels: a linear step) and
+  ``linearised`` (Newton's linearisation of the convection about that extrapolated velocity: a linear
+  step too, with the velocity components coupled).
 """
 
 SOLVERS = ("direct", "lagged", "compressed", "krylov")
@@ -26,16 +28,17 @@ AUTO_KRYLOV_DOFS = 1_000_000
 def resolve(solver: str, dofs: int, convection: str = "implicit") -> str:
     """The solver a run uses: ``solver`` itself, or for ``auto`` the lagged LU below
     :data:`AUTO_COMPRESSED_DOFS` unknowns and the Krylov split from :data:`AUTO_KRYLOV_DOFS` on; in
-    between the compressed LU, or with ``extrapolated`` convection (one linear system per step) the
-    Krylov split (measured with BDF2: grid 2, a cycle in 370 s against the lagged LU's 511 s; grid 3, 22.4 s
-    per step against the compressed LU's 49.8 s; with implicit Newton convection it needs twice the
-    iterations and the LUs are faster)."""
+    between the compressed LU, or with ``extrapolated`` or ``linearised`` convection (one linear system
+    per step) the Krylov split (measured with BDF2: grid 2, a cycle in 370 s against the lagged LU's 511 s
+    with extrapolated convection, 493 s with linearised against the lagged LU's 555 s with implicit;
+    grid 3, 22.4 s per step against the compressed LU's 49.8 s; with implicit Newton convection it needs
+    twice the iterations and the LUs are faster)."""
     if solver != "auto":
         return solver
     if dofs >= AUTO_KRYLOV_DOFS:
         return "krylov"
     if dofs >= AUTO_COMPRESSED_DOFS:
-        return "krylov" if convection == "extrapolated" else "compressed"
+        return "krylov" if convection in LINEAR_STEP else "compressed"
     return "lagged"
 
 
@@ -44,7 +47,9 @@ def resolve(solver: str, dofs: int, convection: str = "implicit") -> str:
 SCHUR_CHOICES = ("pcd", "cc")
 
 SCHEMES = ("be", "bdf2")
-CONVECTION = ("implicit", "extrapolated")
+CONVECTION = ("implicit", "extrapolated", "linearised")
+#: the convection treatments whose step is one linear system
+LINEAR_STEP = ("extrapolated", "linearised")
 
 
 def check(solver: str, scheme: str, convection: str, schur: str = "pcd") -> None:

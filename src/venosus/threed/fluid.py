@@ -109,10 +109,14 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
 
         u, p = ufl.TrialFunctions(W)
         v, q = ufl.TestFunctions(W)
-        self._extrapolated = params.convection == "extrapolated"
+        # extrapolated and linearised convection: a linear step (one matrix), about the velocity
+        # extrapolated from the last levels; linearised also takes Newton's (u . grad) w_ext
+        self._extrapolated = params.convection in choices.LINEAR_STEP
         self._w_ext = fem.Function(self.V)  # the extrapolated convecting velocity
         w = (self._w_ext if self._extrapolated else self.u_k) - self.u_g
         newton = params.newton and not self._extrapolated
+        about = self._w_ext if params.convection == "linearised" else self.u_k  # Newton's linearisation point
+        newton = newton or params.convection == "linearised"
         # time levels: rho/dt (alpha u - u^h), backward Euler alpha = 1, u^h = u^n; BDF2 alpha = 3/2,
         # u^h = 2 u^n - u^{n-1}/2 (from the second step of a constant dt on)
         self._alpha = fem.Constant(mesh, 1.0)
@@ -121,8 +125,8 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
              + rho * ufl.inner(ufl.dot(ufl.grad(u), w), v) * dx
              + mu * ufl.inner(ufl.grad(u), ufl.grad(v)) * dx
              - p * ufl.div(v) * dx - q * ufl.div(u) * dx)
-        if newton:  # + the linearised rest of (u . grad) u about u^k
-            F += rho * ufl.inner(ufl.dot(ufl.grad(self.u_k), u - self.u_k), v) * dx
+        if newton:  # + the linearised rest of (u . grad) u about u^k (linearised: about w_ext)
+            F += rho * ufl.inner(ufl.dot(ufl.grad(about), u - about), v) * dx
         for k, t in faces.items():
             F += self.P[k] * ufl.inner(n, v) * ds(t)
         for k in outlets:
@@ -132,7 +136,7 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
         # the matrix as a constant part assembled once and the convective part every iteration
         a_var = rho * ufl.inner(ufl.dot(ufl.grad(u), w), v) * dx
         if newton:
-            a_var += rho * ufl.inner(ufl.dot(ufl.grad(self.u_k), u), v) * dx
+            a_var += rho * ufl.inner(ufl.dot(ufl.grad(about), u), v) * dx
         for k in outlets:
             wn = ufl.dot(w, n)
             a_var += params.beta * rho * 0.25 * (abs(wn) - wn) * ufl.inner(u, v) * ds(faces[k])
@@ -151,8 +155,12 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
             template.destroy()
         self.A = self._matrix.A
         self.b = petsc.create_vector(W)
+        # linearised convection: the velocity preconditioned by component blocks of the coupled matrix
+        # (grid 2, case 2: 7 % more FGMRES iterations, 16 % less solve time and 14 % less memory than
+        # one ILU(0) of the whole velocity block; docs/threed.md, "Extrapolated convection at the isthmus")
         self.ksp = linsolve.make_ksp(self.A, W, params.solver, params.ksp_rtol, params.ksp_max_it,
-                                     params.compression, decoupled=self._decoupled)
+                                     params.compression, decoupled=self._decoupled,
+                                     component_blocks=params.convection == "linearised")
         self._schur = None  # the krylov solver's Schur preconditioner
         if params.solver == "krylov":
             face_facets = np.concatenate([facet_tags.find(t) for t in faces.values()])

@@ -30,8 +30,9 @@ class FluidParams:
     schur: str = "pcd"      # krylov only: Schur complement approximation, "pcd" or "cc" (venosus.threed.schur)
     compression: float = 1e-4  # compressed only: block low-rank dropping tolerance of the factors (MUMPS CNTL(7))
     newton: bool = True     # implicit convection: Newton linearisation; False: Picard (Oseen)
-    convection: str = "implicit"  # "implicit" (iterated to rtol) or "extrapolated" (w from the last two
+    convection: str = "implicit"  # "implicit" (iterated to rtol), "extrapolated" (w from the last two
     #                               levels: one matrix per step, the iterations only close the lumped coupling)
+    #                               or "linearised" (one Newton step of the convection about that w)
 
     def __post_init__(self):
         choices.check(self.solver, self.scheme, self.convection, self.schur)

@@ -115,12 +115,14 @@ _OURS: dict[str, str] = {}
 
 
 def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: float = 1e-4,
-             decoupled: bool = False) -> PETSc.KSP:
+             decoupled: bool = False, component_blocks: bool = False) -> PETSc.KSP:
     """The KSP for the mixed system matrix ``A`` (not yet assembled); ``krylov`` needs
     :func:`attach_schur` before its first solve. ``compression``: the BLR dropping tolerance of
     ``compressed``; ``decoupled``: ``A`` has no couplings between the velocity components
     (:func:`venosus.threed.components.decoupled_matrix`), so ``krylov`` preconditions each component's
-    block on its own (:class:`venosus.threed.lower_schur.LowerSchur`)."""
+    block on its own (:class:`venosus.threed.lower_schur.LowerSchur`); ``component_blocks``: the same
+    velocity preconditioner on a matrix that has such couplings (the diagonal blocks of its velocity
+    block, the couplings left to FGMRES: linearised convection)."""
     if kind not in SOLVERS:
         raise InputError(f"linear solver {kind!r}: expected one of {SOLVERS}")
     comm = A.getComm()
@@ -150,7 +152,7 @@ def make_ksp(A: PETSc.Mat, W, kind: str, rtol: float, max_it: int, compression: 
         ksp.setGMRESRestart(100)
         ksp.setInitialGuessNonzero(True)
         components, pressure = owned_index_sets(W, comm)
-        if decoupled:  # a velocity block per component (the matrix has no couplings between them)
+        if decoupled or component_blocks:  # a velocity block per component
             velocity = components
         else:
             velocity = [PETSc.IS().createGeneral(np.sort(np.concatenate([c.getIndices() for c in components])),

@@ -11,8 +11,9 @@ convection-diffusion or Cahouet-Chabard) and ``F~^-1`` one sweep of block-Jacobi
 per rank) on the velocity block: on each velocity component's block ``F_ii`` when the matrix has no
 couplings between components (:func:`venosus.threed.components.decoupled_matrix`, every step of
 extrapolated convection), then ``F`` is block diagonal and this is exactly the ILU(0) of ``F`` in
-the mixed order, at a ninth of its entries per block; on the whole velocity block otherwise (Newton
-convection). It is what PETSc's ``PCFIELDSPLIT`` (Schur, lower) did before, without the copies it
+the mixed order, at a ninth of its entries per block; with linearised convection on each
+component's diagonal block of the coupled matrix (Newton's couplings between the components left to
+FGMRES); on the whole velocity block with implicit Newton convection. It is what PETSc's ``PCFIELDSPLIT`` (Schur, lower) did before, without the copies it
 makes of ``F``, ``B`` and ``B^T``: only the blocks that are factorised and the pressure rows ``[B, 0]``
 are extracted (``createSubMatrix``, refreshed in place by :meth:`LowerSchur.setUp`). Measured on the
 bifurcation's grid 1 (case 2): the stored entries of the preconditioner 5.34 M -> 1.87 M

@@ -14,7 +14,10 @@ Convergence of the initialisation (:func:`convergence`): ``Q_IUV_mean_ml_min``, 
 mean IUV inflow, and ``Q_IUV_vs_Q0_relative`` = (that - Q0) / Q0 (the UV compartment delivers Q0 on
 average once the run is periodic, Eq. 8.21); ``periodicity``, the relative change
 (last - previous) / |last| of the cycle-mean face flows Q_IUV, Q_DV, Q_LPV and of h_DVin between the
-last two cycles, each reduced exactly as the last one (null for a single cycle).
+last two cycles, each reduced exactly as the last one (null for a single cycle);
+``step_oscillation``, each section's step-to-step alternation of Vmax over the last cycle relative to
+its mean (:func:`step_oscillation`), and ``oscillating``, those above :data:`STEP_OSCILLATION_LIMIT`
+(the time scheme does not resolve the flow there: extrapolated convection on fine grids).
 
 Figures: ``velocity_profiles.png``, u.n over the DV sections at the instants t1-t4 of Fig. 8.8
 (from Vmax at the isthmus section DVin_0: t1 the A nadir = cycle minimum, t2 the S peak, t3 the ES
@@ -140,11 +143,43 @@ def periodicity(hist: dict, last_start: int, n_cycle: int, cycles: int) -> dict 
             "max_abs_relative_change": max(abs(v) for v in change.values())}
 
 
-def convergence(hist: dict, last_start: int, n_cycle: int, cycles: int, q0_ml_min: float) -> dict:
-    """``periodicity``, ``Q_IUV_mean_ml_min`` and ``Q_IUV_vs_Q0_relative`` (the module docstring)."""
+#: ``step_oscillation`` above this (a step-to-step alternation of 2 % of the mean Vmax) is reported
+#: (measured, case 2, BDF2, the DV inlet's section 0 over a cycle: about 5e-4 with implicit or
+#: linearised convection on grids 2-3; with extrapolated convection 0.004 on grid 2, 0.12 on grid 3
+#: and 0.035 on grid 4; docs/threed.md, "Extrapolated convection at the isthmus")
+STEP_OSCILLATION_LIMIT = 0.02
+
+
+def step_oscillation(values) -> float:
+    """The amplitude of a step-to-step alternation in a record, relative to its mean magnitude:
+    std(second differences) / (4 mean |x|). An alternation ``a (-1)^n`` has second differences of
+    ``4 a (-1)^n``, so it gives ``a / mean|x|``; a sine resolved by its steps (phase step ``w dt``)
+    gives ``(w dt)^2 / (4 sqrt 2)`` times its amplitude relative to the mean (5e-4 for 10 % at the
+    5 ms step of a 0.43 s cycle)."""
+    x = np.asarray(values, float)
+    if len(x) < 4:
+        return 0.0
+    return float(np.std(np.diff(x, 2)) / (4 * np.mean(np.abs(x))))
+
+
+def oscillations(hist: dict, last_start: int, truncated: bool = False) -> dict:
+    """``step_oscillation`` of each section's Vmax over the last cycle (:func:`step_oscillation`), and
+    ``oscillating``: the sections above :data:`STEP_OSCILLATION_LIMIT`; null and empty for a run cut
+    short by ``--steps`` (no closed cycle: its window would hold the start from rest)."""
+    if truncated:
+        return {"step_oscillation": None, "oscillating": []}
+    i0 = max(last_start - 1, 0)
+    osc = {name: step_oscillation(hist[f"{name}_Vmax"][i0:]) for name in SECTIONS if f"{name}_Vmax" in hist}
+    return {"step_oscillation": osc, "oscillating": [k for k, v in osc.items() if v > STEP_OSCILLATION_LIMIT]}
+
+
+def convergence(hist: dict, last_start: int, n_cycle: int, cycles: int, q0_ml_min: float,
+                truncated: bool = False) -> dict:
+    """``periodicity``, ``Q_IUV_mean_ml_min`` and ``Q_IUV_vs_Q0_relative`` (the module docstring), and
+    :func:`oscillations`."""
     q_iuv = cycle_means(hist, max(last_start - 1, 0))["Q_IUV"]
     return {"periodicity": periodicity(hist, last_start, n_cycle, cycles), "Q_IUV_mean_ml_min": q_iuv,
-            "Q_IUV_vs_Q0_relative": (q_iuv - q0_ml_min) / q0_ml_min}
+            "Q_IUV_vs_Q0_relative": (q_iuv - q0_ml_min) / q0_ml_min, **oscillations(hist, last_start, truncated)}
 
 
 def convergence_line(conv: dict) -> str:
@@ -152,9 +187,15 @@ def convergence_line(conv: dict) -> str:
     line = f"mean Q_IUV {conv['Q_IUV_mean_ml_min']:.2f} ml/min ({100 * conv['Q_IUV_vs_Q0_relative']:+.2f} % of Q0)"
     per = conv["periodicity"]
     if per is None:
-        return line + "; periodicity: one cycle only"
-    changes = ", ".join(f"{k} {100 * v:+.3f} %" for k, v in per["relative_change"].items())
-    return line + f"; change cycle {per['cycles'][0]} -> {per['cycles'][1]}: {changes}"
+        line += "; periodicity: one cycle only"
+    else:
+        changes = ", ".join(f"{k} {100 * v:+.3f} %" for k, v in per["relative_change"].items())
+        line += f"; change cycle {per['cycles'][0]} -> {per['cycles'][1]}: {changes}"
+    if conv.get("oscillating"):
+        worst = ", ".join(f"{k} {conv['step_oscillation'][k]:.3f}" for k in conv["oscillating"])
+        line += (f"; WARNING: Vmax alternates from step to step ({worst} of its mean): the PIV there is not "
+                 f"trustworthy; run --convection linearised or implicit, or a smaller step")
+    return line
 
 
 def write_history(path, hist: dict) -> None:

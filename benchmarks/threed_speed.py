@@ -101,6 +101,7 @@ def tabulate(folders: list[str], out: pathlib.Path) -> int:
             return 2
         rows.append({"folder": folder, "grid": s["grid"], "dofs": t["dofs"], "ranks": t["ranks"],
                      "solver": t["solver"], "scheme": t["scheme"], "convection": t["convection"],
+                     "ksp_rtol": t.get("ksp_rtol"),
                      "steps": t["steps"], "run_min": t["run_s"] / 60, "s_per_step": t["seconds_per_step"],
                      "s_per_step_after_ramp": t["seconds_per_step_after_ramp"],
                      "s_per_cycle_after_ramp": t["seconds_per_cycle_after_ramp"],
@@ -109,12 +110,13 @@ def tabulate(folders: list[str], out: pathlib.Path) -> int:
                      **{k: s[k] for k in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "h_DVout", "h_LPV")},
                      "alternation_DVin_0": alternation(pathlib.Path(folder), s)})
     ref = rows[0]
-    print("| grid (unknowns) | ranks | solver, scheme, convection | run min | s/step after ramp | s/cycle after "
+    print("| grid (unknowns) | ranks | solver, scheme, convection, ksp_rtol | run min | s/step after ramp | s/cycle after "
           "ramp | speed vs row 1 | peak GB (all ranks) | memory vs row 1 | factorisations, iterations | "
           "h_DVin / split / PIV_DVin | Vmax alternation at DVin_0 |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['grid']} ({r['dofs']}) | {r['ranks']} | {r['solver']}, {r['scheme']}, {r['convection']} | "
+        rtol = "" if r["ksp_rtol"] is None else f", {r['ksp_rtol']:g}"
+        print(f"| {r['grid']} ({r['dofs']}) | {r['ranks']} | {r['solver']}, {r['scheme']}, {r['convection']}{rtol} | "
               f"{r['run_min']:.1f} | {r['s_per_step_after_ramp']:.2f} | {r['s_per_cycle_after_ramp']:.0f} | "
               f"{ref['s_per_cycle_after_ramp'] / r['s_per_cycle_after_ramp']:.2f}x | {r['peak_GB_all_ranks']:.2f} | "
               f"{r['peak_GB_all_ranks'] / ref['peak_GB_all_ranks']:.0%} | {r['factorisations']}, "

@@ -18,12 +18,14 @@ def _script():
     return module
 
 
-def _summary(folder, solver, per_cycle, peaks, truncated=False):
+def _summary(folder, solver, per_cycle, peaks, truncated=False, ksp_rtol=None):
     folder.mkdir()
     timing = {"dofs": 739191, "ranks": len(peaks), "solver": solver, "scheme": "bdf2", "convection": "implicit",
               "steps": 126, "run_s": 600.0, "seconds_per_step": per_cycle / 86,
               "seconds_per_step_after_ramp": per_cycle / 86, "seconds_per_cycle_after_ramp": per_cycle,
               "peak_rss_MiB_per_rank": peaks, "factorisations": 3, "linear_iterations": 100}
+    if ksp_rtol is not None:  # summaries from before --ksp-rtol have no such key
+        timing["ksp_rtol"] = ksp_rtol
     clinical = {"h_DVin": 0.6, "Qsplit_DV_IUV": 0.55, "PIV_DVin": 0.5, "h_DVout": 0.4, "h_LPV": 0.5}
     (folder / "summary.json").write_text(json.dumps({"grid": 3, "timing": timing, "truncated": truncated,
                                                      **clinical}))
@@ -31,11 +33,12 @@ def _summary(folder, solver, per_cycle, peaks, truncated=False):
 
 def test_the_table_of_whole_runs_gives_speed_and_memory_against_the_first(tmp_path, capsys):
     _summary(tmp_path / "lu", "lagged", 2000.0, [4096.0, 4096.0])     # 8 GB in all
-    _summary(tmp_path / "krylov", "krylov", 500.0, [1024.0, 1024.0])  # 2 GB in all
+    _summary(tmp_path / "krylov", "krylov", 500.0, [1024.0, 1024.0], ksp_rtol=1e-6)  # 2 GB in all
     out = tmp_path / "table.json"
     assert _script().tabulate([str(tmp_path / "lu"), str(tmp_path / "krylov")], out) == 0
     rows = capsys.readouterr().out.splitlines()
     assert "| 4.00x | 2.00 | 25% |" in rows[-1]   # 2000 / 500 s per cycle; 2 of 8 GB
+    assert "| krylov, bdf2, implicit, 1e-06 |" in rows[-1] and "| lagged, bdf2, implicit |" in rows[-2]
     assert "| 1.00x | 8.00 | 100% |" in rows[-2]
     stored = json.loads(out.read_text())
     assert [r["peak_GB_all_ranks"] for r in stored] == [8.0, 2.0]

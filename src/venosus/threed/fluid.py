@@ -111,12 +111,12 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
         v, q = ufl.TestFunctions(W)
         # extrapolated and linearised convection: a linear step (one matrix), about the velocity
         # extrapolated from the last levels; linearised also takes Newton's (u . grad) w_ext
-        self._extrapolated = params.convection in choices.LINEAR_STEP
+        self._linear_step = params.convection in choices.LINEAR_STEP
         self._w_ext = fem.Function(self.V)  # the extrapolated convecting velocity
-        w = (self._w_ext if self._extrapolated else self.u_k) - self.u_g
-        newton = params.newton and not self._extrapolated
-        about = self._w_ext if params.convection == "linearised" else self.u_k  # Newton's linearisation point
-        newton = newton or params.convection == "linearised"
+        w = (self._w_ext if self._linear_step else self.u_k) - self.u_g
+        linearised = params.convection == "linearised"
+        newton = linearised or (params.newton and not self._linear_step)
+        about = self._w_ext if linearised else self.u_k  # Newton's linearisation point
         # time levels: rho/dt (alpha u - u^h), backward Euler alpha = 1, u^h = u^n; BDF2 alpha = 3/2,
         # u^h = 2 u^n - u^{n-1}/2 (from the second step of a constant dt on)
         self._alpha = fem.Constant(mesh, 1.0)

@@ -46,7 +46,7 @@ class OperatorIteration:
         x = self.w_h.x.petsc_vec
         res_u = res_c = np.inf
         for it in range(1, prm.max_iter + 1):
-            if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
+            if it == 1 or not self._linear_step:  # a linear step keeps its matrix
                 self._assemble_matrix()
                 self._krylov_stale = it > 1  # the preconditioner is the first iteration's
             if it == 1:  # the step's preconditioner, kept for its later iterations
@@ -72,13 +72,13 @@ class OperatorIteration:
             self._split()
             t0 = time.perf_counter()
             P = a + b * np.array([self._fvec[k].dot(x) for k in names])
-            P, res_c, within = self._correct(ends, names, P, CORRECTIONS if self._extrapolated else 0)
+            P, res_c, within = self._correct(ends, names, P, CORRECTIONS if self._linear_step else 0)
             self.timers["coupling"] += time.perf_counter() - t0
             u_old.axpy(-1.0, self.u_k.x.petsc_vec)
             res_u = u_old.norm() / max(la.norm(self.u_k.x), 1e-30)
             u_old.destroy()
             self._check_finite(res_u, res_c, it)
-            if res_c < prm.rtol and within and (self._extrapolated or (it > 1 and res_u < prm.rtol)):
+            if res_c < prm.rtol and within and (self._linear_step or (it > 1 and res_u < prm.rtol)):
                 return it, P
         raise self._not_converged(res_u, res_c)
 

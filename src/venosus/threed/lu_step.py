@@ -74,14 +74,14 @@ class InterfaceIteration:
             self._refactor = True
         res_u = res_c = np.inf
         for it in range(1, prm.max_iter + 1):
-            if it == 1 or not self._extrapolated:  # a linear step keeps its matrix
+            if it == 1 or not self._linear_step:  # a linear step keeps its matrix
                 self._assemble_matrix()
             else:
                 refresh = False  # G of this matrix is known
             if lagged:
                 if self._refactor:
                     self._factorise()
-                elif self._extrapolated and it == 1:  # the step's matrix is final: its exact G (GMRES)
+                elif self._linear_step and it == 1:  # the step's matrix is final: its exact G (GMRES)
                     self._refresh_jacobian()
             elif refresh:  # direct: G of every new matrix
                 self._refresh_jacobian()

@@ -18,8 +18,13 @@ wall); the constraint error it leaves is measured in ``tests/threed/test_solid.p
 
 Solution: load stepping (``Delta L`` first, then the pressure levels), each step a Newton solve
 (PETSc SNES, line search, MUMPS) whose converged reason, iteration count and residual are checked and
-reported; a failed step is retried with halved increments up to ``max_cuts`` times, then
+reported. A pressure load goes in automatic increments: the first of ``first_increment`` (0.25 mmHg),
+doubled after an easy one, halved after a failed one; after ``max_cuts`` halvings in a row
 :class:`~venosus.errors.ConvergenceError` is raised with the states reached so far in ``partial``.
+(Measured: the DV wall, c1 = 374 Pa, inflates so far at a few mmHg that Newton from the zero-pressure
+state does not converge in one increment to 7.4 mmHg: its first update inverts cells, and a line search
+that cuts the step to 1e-3 creeps; the earlier rule, halvings counted over the whole load and no
+growth, spent 30 iterations on each failed try.)
 The quadrature degree is explicit (an automatic degree for the exponential compiles for minutes).
 DOLFINx is imported inside functions only.
 """
@@ -31,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
+from venosus.units import MMHG
 
 #: penalty of the end constraints, relative to c1_max / H (a choice; its effect is measured in the tests)
 PENALTY_FACTOR = 1e6
@@ -82,7 +88,9 @@ class SolidConfig:
     rtol: float = 1e-9             # Newton: relative residual
     atol: float = 1e-10            # Newton: absolute residual (N; the loads are 1e-3..1e-1 N)
     max_iterations: int = 30       # Newton iterations per load step
-    max_cuts: int = 6              # halvings of a load increment before giving up
+    max_cuts: int = 6              # halvings of a load increment in a row (at one state) before giving up
+    first_increment: float = 0.25 * MMHG  # Pa: the first pressure increment of a load
+    fast_iterations: int = 6       # an increment converged in at most these doubles the next
     stretch_steps: int = 4         # increments of the end displacements
     penalty_factor: float = PENALTY_FACTOR
 
@@ -171,9 +179,15 @@ class StaticWall:
         return reason > 0 and np.isfinite(res), int(its), res
 
     def _go(self, P_target: float, s_target: float) -> None:
-        """From the current state to (P_target, s_target) in increments, halved on failure."""
+        """From the current state to (P_target, s_target) along the straight path, in increments
+        (automatic incrementation): the first at most ``first_increment`` of pressure (a stretch alone:
+        the whole path), doubled after an increment that converged in at most ``fast_iterations``
+        Newton iterations, halved after one that failed (``max_cuts`` times in a row at most)."""
+        cfg = self.config
         P0, s0 = float(self.P.value), float(self.s.value)
-        frac, done, cuts = 1.0, 0.0, 0
+        dP = abs(P_target - P0)
+        frac = 1.0 if dP == 0.0 else min(1.0, cfg.first_increment / dP)
+        done, cuts = 0.0, 0
         while done < 1.0 - 1e-12:
             step = min(frac, 1.0 - done)
             saved = self.w.x.array.copy()
@@ -181,20 +195,21 @@ class StaticWall:
             self.s.value = s0 + (done + step) * (s_target - s0)
             ok, its, res = self._newton()
             if ok:
-                done += step
+                done, cuts = done + step, 0
                 self.reports.append(NewtonReport(float(self.P.value), float(self.s.value), its, res))
+                frac = 2 * step if its <= cfg.fast_iterations else step
                 continue
             self.w.x.array[:] = saved
             cuts += 1
             if self.log is not None:
                 self.log(f"  wall solid: Newton did not converge towards P = {float(self.P.value):.1f} Pa "
                          f"({its} iterations, residual {res:.2e}); halving the load increment")
-            if cuts > self.config.max_cuts:
+            if cuts > cfg.max_cuts:
                 self.P.value, self.s.value = P0 + done * (P_target - P0), s0 + done * (s_target - s0)
                 err = ConvergenceError(
                     f"wall solid: Newton failed at P = {float(self.P.value) + step * (P_target - P0):.1f} Pa "
-                    f"(end displacement fraction {float(self.s.value):.2f}) after {self.config.max_cuts} "
-                    f"halvings of the load increment (last: {its} iterations, residual {res:.3g})",
+                    f"(end displacement fraction {float(self.s.value):.2f}) after {cfg.max_cuts} "
+                    f"halvings of the load increment in a row (last: {its} iterations, residual {res:.3g})",
                     iterations=its, residual=res)
                 err.partial = list(self.reports)  # the converged load steps before the failure
                 raise err

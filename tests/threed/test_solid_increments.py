@@ -1,0 +1,95 @@
+"""The static wall's automatic load incrementation (``StaticWall._go``), on a stand-in for the Newton solve
+whose convergence radius is known: no DOLFINx needed."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from venosus.errors import ConvergenceError
+from venosus.threed.solid import SolidConfig, StaticWall
+from venosus.units import MMHG
+
+
+class Wall:
+    """A wall whose Newton solve converges when the pressure moved by at most ``radius`` (Pa) from
+    the last converged state, in 3 iterations within half of it and in 9 beyond; ``x`` records the
+    converged pressures (the state ``w``)."""
+
+    def __init__(self, radius, config, P=0.0):
+        self.config, self.radius = config, radius
+        self.P, self.s = SimpleNamespace(value=P), SimpleNamespace(value=0.0)
+        self.w = SimpleNamespace(x=SimpleNamespace(array=np.array([P])))
+        self.reports, self.log, self.tries = [], None, []
+
+    def _newton(self):
+        last, P = float(self.w.x.array[0]), float(self.P.value)
+        r = self.radius(last) if callable(self.radius) else self.radius
+        self.tries.append(P)
+        if abs(P - last) > r:
+            self.w.x.array[:] = np.nan  # a failed solve leaves garbage; _go must restore the state
+            return False, 30, 1.0
+        self.w.x.array[:] = P
+        return True, 3 if abs(P - last) <= r / 2 else 9, 1e-12
+
+    go = StaticWall._go
+
+
+def increments(wall):
+    P = [0.0] + [r.pressure for r in wall.reports]
+    return np.diff(P)
+
+
+def test_the_first_increment_is_the_configured_one_and_easy_increments_double():
+    cfg = SolidConfig()
+    wall = Wall(1e9, cfg)
+    wall.go(7.0 * MMHG, 0.0)
+    d = increments(wall)
+    first = cfg.first_increment
+    # hand calculation: 0.25, 0.5, 1, 2 mmHg, then the remaining 3.25 mmHg (less than the next 4)
+    assert d[:4] == pytest.approx(first * np.array([1, 2, 4, 8]), rel=1e-12)
+    assert d[-1] == pytest.approx(7.0 * MMHG - 15 * first, rel=1e-12)
+    assert len(d) == 5 and wall.reports[-1].pressure == pytest.approx(7.0 * MMHG, rel=1e-14)
+
+
+def test_an_increment_that_needs_many_iterations_is_kept_not_doubled():
+    cfg = SolidConfig(first_increment=100.0)
+    wall = Wall(150.0, cfg)  # 100 Pa is beyond half the radius: 9 iterations, > fast_iterations
+    wall.go(500.0, 0.0)
+    assert increments(wall) == pytest.approx([100.0] * 5)
+    assert all(r.iterations == 9 for r in wall.reports)
+
+
+def test_a_failed_increment_is_halved_and_the_state_restored():
+    cfg = SolidConfig(first_increment=100.0)
+    wall = Wall(30.0, cfg)  # 100 fails, 50 fails, 25 converges (in 9), and stays
+    wall.go(200.0, 0.0)
+    assert wall.tries[:3] == pytest.approx([100.0, 50.0, 25.0])
+    assert increments(wall) == pytest.approx([25.0] * 8)
+    assert np.isfinite(wall.w.x.array).all() and wall.w.x.array[0] == pytest.approx(200.0)
+
+
+def test_halvings_count_in_a_row_so_two_hard_places_pass_with_one_cut_each():
+    # the convergence radius shrinks at 100 Pa and again at 150 Pa: a halving at each place
+    cfg = SolidConfig(first_increment=50.0, max_cuts=1)
+    wall = Wall(lambda P: 60.0 if P < 99.0 else (30.0 if P < 149.0 else 14.0), cfg)
+    wall.go(200.0, 0.0)
+    assert [r.pressure for r in wall.reports] == pytest.approx([50, 100, 125, 150, 162.5, 175, 187.5, 200])
+    assert wall.tries.count(150.0) == 2 and 175.0 in wall.tries[:6]  # 150 failed once, 175 once
+
+
+def test_more_halvings_in_a_row_than_allowed_raise_with_the_converged_steps():
+    cfg = SolidConfig(first_increment=100.0, max_cuts=2)
+    wall = Wall(lambda P: 210.0 if P < 150.0 else 1.0, cfg)  # stiff beyond 150 Pa: 3 cuts do not reach
+    with pytest.raises(ConvergenceError, match=r"halvings of the load increment in a row") as err:
+        wall.go(500.0, 0.0)
+    # 100 (easy: doubled), 300 (9 iterations: kept), then 500, 400 and 350 fail
+    assert [r.pressure for r in err.value.partial] == pytest.approx([100.0, 300.0])
+    assert wall.tries[-3:] == pytest.approx([500.0, 400.0, 350.0])
+    assert wall.P.value == pytest.approx(300.0) and wall.w.x.array[0] == pytest.approx(300.0)
+
+
+def test_a_stretch_alone_is_one_increment():
+    wall = Wall(1e9, SolidConfig())
+    wall.go(0.0, 0.25)
+    assert len(wall.reports) == 1 and wall.reports[0].stretch == pytest.approx(0.25)

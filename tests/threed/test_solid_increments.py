@@ -93,3 +93,22 @@ def test_a_stretch_alone_is_one_increment():
     wall = Wall(1e9, SolidConfig())
     wall.go(0.0, 0.25)
     assert len(wall.reports) == 1 and wall.reports[0].stretch == pytest.approx(0.25)
+
+
+def test_a_later_load_starts_with_the_increment_the_last_one_ended_with():
+    cfg = SolidConfig()
+    wall = Wall(1e9, cfg)
+    wall.go(7.0 * MMHG, 0.0)  # ends with a 3.25 mmHg increment in 3 iterations: 6.5 mmHg next
+    wall.go(12.0 * MMHG, 0.0)  # 5 mmHg: one increment
+    assert len(wall.reports) == 6 and increments(wall)[-1] == pytest.approx(5.0 * MMHG, rel=1e-12)
+    wall.go(20.0 * MMHG, 0.0)  # 8 mmHg: within the 10 mmHg (twice the easy 5 mmHg) it ended with
+    assert len(wall.reports) == 7
+
+
+def test_after_a_halving_the_next_load_starts_with_the_halved_increment():
+    cfg = SolidConfig(first_increment=100.0)
+    wall = Wall(30.0, cfg)
+    wall.go(50.0, 0.0)   # 50 fails, 25 converges in 9 iterations (kept), then 50
+    wall.go(100.0, 0.0)  # starts with 25
+    assert wall.tries[:3] == pytest.approx([50.0, 25.0, 50.0])
+    assert increments(wall) == pytest.approx([25.0] * 4)

@@ -18,8 +18,9 @@ wall); the constraint error it leaves is measured in ``tests/threed/test_solid.p
 
 Solution: load stepping (``Delta L`` first, then the pressure levels), each step a Newton solve
 (PETSc SNES, line search, MUMPS) whose converged reason, iteration count and residual are checked and
-reported. A pressure load goes in automatic increments: the first of ``first_increment`` (0.25 mmHg),
-doubled after an easy one, halved after a failed one; after ``max_cuts`` halvings in a row
+reported. A pressure load goes in automatic increments: the first of ``first_increment`` (0.25 mmHg)
+or, after a first load, of the increment the last load ended with, doubled after an easy one, halved
+after a failed one; after ``max_cuts`` halvings in a row
 :class:`~venosus.errors.ConvergenceError` is raised with the states reached so far in ``partial``.
 (Measured: the DV wall, c1 = 374 Pa, inflates so far at a few mmHg that Newton from the zero-pressure
 state does not converge in one increment to 7.4 mmHg: its first update inverts cells, and a line search
@@ -180,13 +181,15 @@ class StaticWall:
 
     def _go(self, P_target: float, s_target: float) -> None:
         """From the current state to (P_target, s_target) along the straight path, in increments
-        (automatic incrementation): the first at most ``first_increment`` of pressure (a stretch alone:
-        the whole path), doubled after an increment that converged in at most ``fast_iterations``
-        Newton iterations, halved after one that failed (``max_cuts`` times in a row at most)."""
+        (automatic incrementation): the first at most the pressure increment the last load ended with
+        (``first_increment`` for the first load; a stretch alone: the whole path), doubled after an
+        increment that converged in at most ``fast_iterations`` Newton iterations, halved after one
+        that failed (``max_cuts`` times in a row at most)."""
         cfg = self.config
         P0, s0 = float(self.P.value), float(self.s.value)
         dP = abs(P_target - P0)
-        frac = 1.0 if dP == 0.0 else min(1.0, cfg.first_increment / dP)
+        first = getattr(self, "_increment", 0.0) or cfg.first_increment
+        frac = 1.0 if dP == 0.0 else min(1.0, first / dP)
         done, cuts = 0.0, 0
         while done < 1.0 - 1e-12:
             step = min(frac, 1.0 - done)
@@ -198,6 +201,8 @@ class StaticWall:
                 done, cuts = done + step, 0
                 self.reports.append(NewtonReport(float(self.P.value), float(self.s.value), its, res))
                 frac = 2 * step if its <= cfg.fast_iterations else step
+                if dP > 0.0:
+                    self._increment = frac * dP  # where the next load starts
                 continue
             self.w.x.array[:] = saved
             cuts += 1
@@ -214,6 +219,8 @@ class StaticWall:
                 err.partial = list(self.reports)  # the converged load steps before the failure
                 raise err
             frac = step / 2
+            if dP > 0.0:
+                self._increment = frac * dP
 
     def stretch(self) -> None:
         """Apply the end displacements ``Delta L`` at zero pressure (the first load steps)."""

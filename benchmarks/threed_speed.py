@@ -85,9 +85,10 @@ def alternation(folder: pathlib.Path, summary: dict) -> float | None:
     return report.step_oscillation(vmax[-(n_cycle + 1):])
 
 
-def tabulate(folders: list[str], out: pathlib.Path) -> int:
+def tabulate(folders: list[str], out: pathlib.Path | None) -> int:
     """The table of whole ``dv cfd`` runs from their summary.json files (the first row is the reference
-    of the ratios). A folder without a summary, or a run that did not finish its cycle, is an error."""
+    of the ratios), printed, and written as JSON to ``out`` when given. A folder without a summary, or a
+    run that did not finish its cycle, is an error."""
     rows = []
     for folder in folders:
         path = pathlib.Path(folder) / "summary.json"
@@ -122,8 +123,9 @@ def tabulate(folders: list[str], out: pathlib.Path) -> int:
               f"{r['peak_GB_all_ranks'] / ref['peak_GB_all_ranks']:.0%} | {r['factorisations']}, "
               f"{r['linear_iterations']} | {r['h_DVin']:.4f} / {r['Qsplit_DV_IUV']:.4f} / {r['PIV_DVin']:.4f} | "
               f"{'-' if r['alternation_DVin_0'] is None else format(r['alternation_DVin_0'], '.4f')} |")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(rows, indent=2))
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(rows, indent=2))
     return 0
 
 
@@ -139,13 +141,15 @@ def main(argv=None):
     ap.add_argument("--ramp", type=float, default=0.05)
     ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--timeout", type=float, default=3600)
-    ap.add_argument("--out", default=str(pathlib.Path(__file__).parent / "results" / "threed_speed.json"))
+    ap.add_argument("--out", help="the JSON results (default: results/threed_speed.json for the runs; with "
+                    "--summaries only when given, so a table does not overwrite the runs' file)")
     ap.add_argument("--summaries", nargs="+", metavar="DIR",
                     help="tabulate these finished dv cfd runs' summary.json (the first is the reference) "
                          "instead of running")
     args = ap.parse_args(argv)
     if args.summaries:
-        return tabulate(args.summaries, pathlib.Path(args.out))
+        return tabulate(args.summaries, pathlib.Path(args.out) if args.out else None)
+    args.out = args.out or str(pathlib.Path(__file__).parent / "results" / "threed_speed.json")
     rows = []
     print("| grid | cells | dofs | ranks | solver | scheme | convection | s/step | s/cycle (extrapolated) | "
           "it./step | GMRES it./step | factorisations | assembly / solve / factor. share | peak MiB/rank | setup s |")

@@ -44,6 +44,7 @@ def test_the_table_of_whole_runs_gives_speed_and_memory_against_the_first(tmp_pa
     assert [r["peak_GB_all_ranks"] for r in stored] == [8.0, 2.0]
     assert [r["alternation_DVin_0"] for r in stored] == [None, None]  # neither summary nor history has it
 
+
 def test_the_table_without_out_writes_no_file(tmp_path, capsys, monkeypatch):
     """``--summaries`` without ``--out`` prints the table and leaves every results file alone."""
     _summary(tmp_path / "lu", "lagged", 2000.0, [4096.0])
@@ -55,7 +56,6 @@ def test_the_table_without_out_writes_no_file(tmp_path, capsys, monkeypatch):
     assert script.main(["--summaries", str(tmp_path / "lu"), str(tmp_path / "krylov")]) == 0
     assert "| 2.00x | 2.00 | 50% |" in capsys.readouterr().out.splitlines()[-1]
     assert written == []
-
 
 
 def test_the_table_reads_the_alternation_from_the_summary_or_from_the_history(tmp_path, capsys):

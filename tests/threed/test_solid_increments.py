@@ -13,14 +13,15 @@ from venosus.units import MMHG
 
 class Wall:
     """A wall whose Newton solve converges when the pressure moved by at most ``radius`` (Pa) from
-    the last converged state, in 3 iterations within half of it and in 9 beyond; ``x`` records the
-    converged pressures (the state ``w``)."""
+    the last converged state, in 3 iterations within half of it and in 9 beyond; its state ``w`` is
+    the pressure it converged to, and ``tries`` every pressure a solve was tried at."""
 
     def __init__(self, radius, config, P=0.0):
         self.config, self.radius = config, radius
         self.P, self.s = SimpleNamespace(value=P), SimpleNamespace(value=0.0)
         self.w = SimpleNamespace(x=SimpleNamespace(array=np.array([P])))
         self.reports, self.log, self.tries = [], None, []
+        self._increment = 0.0
 
     def _newton(self):
         last, P = float(self.w.x.array[0]), float(self.P.value)

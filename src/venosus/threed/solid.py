@@ -125,6 +125,7 @@ class StaticWall:
     config: SolidConfig = field(default_factory=SolidConfig)
     reports: list = field(default_factory=list)
     log: object = None  #: callable(str) told of every halved load increment (None: silent)
+    _increment: float = field(default=0.0, init=False, repr=False)  # Pa: where the next load starts
 
     def __post_init__(self):
         import mpi4py  # noqa: F401
@@ -188,7 +189,7 @@ class StaticWall:
         cfg = self.config
         P0, s0 = float(self.P.value), float(self.s.value)
         dP = abs(P_target - P0)
-        first = getattr(self, "_increment", 0.0) or cfg.first_increment
+        first = self._increment or cfg.first_increment
         frac = 1.0 if dP == 0.0 else min(1.0, first / dP)
         done, cuts = 0.0, 0
         while done < 1.0 - 1e-12:
@@ -201,26 +202,24 @@ class StaticWall:
                 done, cuts = done + step, 0
                 self.reports.append(NewtonReport(float(self.P.value), float(self.s.value), its, res))
                 frac = 2 * step if its <= cfg.fast_iterations else step
-                if dP > 0.0:
-                    self._increment = frac * dP  # where the next load starts
-                continue
-            self.w.x.array[:] = saved
-            cuts += 1
-            if self.log is not None:
-                self.log(f"  wall solid: Newton did not converge towards P = {float(self.P.value):.1f} Pa "
-                         f"({its} iterations, residual {res:.2e}); halving the load increment")
-            if cuts > cfg.max_cuts:
-                self.P.value, self.s.value = P0 + done * (P_target - P0), s0 + done * (s_target - s0)
-                err = ConvergenceError(
-                    f"wall solid: Newton failed at P = {float(self.P.value) + step * (P_target - P0):.1f} Pa "
-                    f"(end displacement fraction {float(self.s.value):.2f}) after {cfg.max_cuts} "
-                    f"halvings of the load increment in a row (last: {its} iterations, residual {res:.3g})",
-                    iterations=its, residual=res)
-                err.partial = list(self.reports)  # the converged load steps before the failure
-                raise err
-            frac = step / 2
+            else:
+                self.w.x.array[:] = saved
+                cuts += 1
+                if self.log is not None:
+                    self.log(f"  wall solid: Newton did not converge towards P = {float(self.P.value):.1f} Pa "
+                             f"({its} iterations, residual {res:.2e}); halving the load increment")
+                if cuts > cfg.max_cuts:
+                    self.P.value, self.s.value = P0 + done * (P_target - P0), s0 + done * (s_target - s0)
+                    err = ConvergenceError(
+                        f"wall solid: Newton failed at P = {float(self.P.value) + step * (P_target - P0):.1f} "
+                        f"Pa (end displacement fraction {float(self.s.value):.2f}) after {cfg.max_cuts} "
+                        f"halvings of the load increment in a row (last: {its} iterations, residual {res:.3g})",
+                        iterations=its, residual=res)
+                    err.partial = list(self.reports)  # the converged load steps before the failure
+                    raise err
+                frac = step / 2
             if dP > 0.0:
-                self._increment = frac * dP
+                self._increment = frac * dP  # where the next load starts
 
     def stretch(self) -> None:
         """Apply the end displacements ``Delta L`` at zero pressure (the first load steps)."""

@@ -215,3 +215,56 @@ def test_the_krylov_solver_with_a_pressure_dependent_end_gives_the_lagged_lus_an
     assert P_k == pytest.approx(law_k, rel=1e-4) and P_l == pytest.approx(law_l, rel=1e-4)
     assert P_k == pytest.approx(P_l, rel=1e-4)
     assert max(its_k) <= 3 and sum(its_k) < sum(its_l)
+
+
+def _tube_steps(solver, predict, steps=10):
+    """The Womersley tube's first steps (BDF2, linearised convection, 40 steps per period): the Krylov
+    iterations of each step, the pressure drops, and for each step that started from its prediction the
+    distances of that start and of the last level's solution from the step's solution."""
+    from venosus.threed import pipe as p
+
+    params = fluid.FluidParams(rho=CASE.rho, mu=CASE.mu, dt=CASE.period / 40, solver=solver, scheme="bdf2",
+                               convection="linearised", ksp_rtol=1e-8)
+    _, ns, _, _ = p._solver(COMM, CASE, params)
+    starts = []
+    choose = ns._choose_start
+
+    def recorded(rhs):
+        if not predict:
+            ns._prediction = None
+        elif ns._prediction is not None:
+            starts.append((ns._prediction.copy(), ns.w_h.x.array.copy(), ns.predicted_starts))
+        choose(rhs)
+    ns._choose_start = recorded
+    its, dp, dist = [], [], []
+    for n in range(steps):
+        p_in = CASE.P_in + CASE.P1 * np.sin(CASE.omega * (ns.t + params.dt))
+        before = len(starts)
+        ns.step(lambda Q, P3: {"in": (p_in, 0.0), "out": (0.0, CASE.R_out)})
+        its.append(ns.linear_iterations)
+        dp.append(ns.mean_pressure("in") - ns.mean_pressure("out"))
+        if len(starts) > before:
+            x = ns.w_h.x.array
+            pred, last, count = starts[-1]
+            dist.append((np.linalg.norm(pred - x), np.linalg.norm(last - x), ns.predicted_starts > count))
+    return np.array(its), np.array(dp), dist
+
+
+def test_a_steps_first_solve_starts_from_the_extrapolated_velocity_and_pressure(tube):
+    """From the second step on, the first linear solve may start from the linear extrapolation of the
+    last two levels (velocity and pressure) instead of the last level: it does when that start's
+    residual is the smaller. On the tube's smooth flow the extrapolation is nearer the step's solution
+    (its error O(dt^2) against the last level's O(dt): measured 2-9 times nearer, least where the flow
+    turns), so the Krylov solver needs fewer iterations to the same tolerance (measured 10 % fewer at
+    1e-8), and the answer is the same to it. The second step's extrapolation
+    is from the initial state, a fluid at rest under the inlet's pressure that solves nothing (measured
+    7 times farther than the last level): its residual says so and the step starts from the last level."""
+    its_p, dp_p, dist = _tube_steps("krylov", predict=True)
+    its_0, dp_0, _ = _tube_steps("krylov", predict=False)
+    assert len(dist) == 9  # steps 2-10
+    for n, (pred, last, taken) in enumerate(dist):
+        assert taken == (n > 0)
+        assert (pred < 0.6 * last) if taken else (pred > last)
+    assert sum(d[0] for d in dist[1:]) < 0.3 * sum(d[1] for d in dist[1:])
+    assert its_p[2:].sum() < 0.95 * its_0[2:].sum()
+    assert np.allclose(dp_p, dp_0, rtol=1e-6)

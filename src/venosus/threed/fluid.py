@@ -192,6 +192,9 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
         self._lag = linsolve.LaggedLU(self.ksp, comm, params.lag_max_it) if params.solver in choices.LAGGED else None
         self.face_pressure = {k: 0.0 for k in faces}
         self._u_nm1 = self._P_nm1 = None  # previous level, for the extrapolated initial guess
+        self._p_nm1 = None  # the previous level's pressure dofs, for the first solve's starting vector
+        self._prediction = None  # the first solve's starting vector (mixed dofs), when predicted
+        self.predicted_starts = 0  # steps whose first solve started from the prediction (_choose_start)
         self._dt_old = None
         self.t = 0.0
         self.last_iterations = 0
@@ -295,7 +298,32 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
         b.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
         petsc.set_bc(b, self.bcs)
         self.timers["assembly"] += time.perf_counter() - t0
+        self._choose_start(b)
         self._linear_solve(b, self.w_h.x.petsc_vec, "Navier-Stokes linear solve")
+
+    def _choose_start(self, rhs: PETSc.Vec) -> None:
+        """Before a step's first solve (``rhs`` assembled): start from the extrapolation of the last two
+        levels (velocity and pressure) when the step predicted one and its residual ``|rhs - A x|``
+        (the solver's operator, the ends' slopes in it) is below that of the last level's solution,
+        which ``w_h`` holds (one operator product each; the first level may be a state that solves
+        nothing, a fluid at rest under a load, and its extrapolation is then worse). The face laws stay
+        linearised about what they were; only where the solver starts changes."""
+        pred, self._prediction = self._prediction, None
+        if pred is None:
+            return
+        op, x = self.ksp.getOperators()[0], self.w_h.x.petsc_vec
+        r, last = rhs.duplicate(), self.w_h.x.array.copy()
+        residual = []
+        for start in (last, pred):
+            self.w_h.x.array[:] = start
+            op.mult(x, r)
+            r.aypx(-1.0, rhs)
+            residual.append(r.norm())
+        r.destroy()
+        if residual[1] < residual[0]:
+            self.predicted_starts += 1
+        else:
+            self.w_h.x.array[:] = last
 
     def _split(self) -> None:
         self.w_h.x.scatter_forward()
@@ -330,15 +358,24 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
         # extrapolated convection: w = u^n with backward Euler (the semi-implicit Euler scheme; its linear
         # extrapolation failed on the bifurcation at t = 0.47 s), the linear extrapolation with BDF2
         self._w_ext.x.array[:] = self.u_k.x.array if bdf2 else un
+        p_n = self.p_k.x.array.copy()
+        self._prediction = None
         if guess is not None:
             self.u_k.x.array[:] = guess[0]
             P = np.asarray(guess[1], dtype=float).copy()
+        elif self._u_nm1 is not None and self._p_nm1 is not None:
+            # the first linear solve starts from the extrapolated velocity and pressure, not from the last
+            # level (its residual O(dt^2) instead of O(dt): fewer Krylov iterations to the same tolerance)
+            self._prediction = self.w_h.x.array.copy()
+            self._prediction[self._v_map] = self.u_k.x.array
+            self._prediction[self._p_map] = p_n + ratio * (p_n - self._p_nm1)
         self.linear_iterations = 0
         if krylov:  # linearised about the solution w_h holds (the last level's): its own face pressures
             it, P = self._iterate_in_operator(ends, names, np.array([self.face_pressure[k] for k in names]), P)
         else:
             it, P = self._iterate_interface(ends, names, P)
         self._u_nm1 = self.u_n.x.array.copy()
+        self._p_nm1 = p_n
         self._dt_old = dt_now
         self._P_nm1 = np.array([self.face_pressure[k] for k in names], dtype=float)
         self.face_pressure = dict(zip(names, P.tolist()))

@@ -42,7 +42,7 @@ if TYPE_CHECKING:  # the DOLFINx classes, for the annotations only (no import at
 
 #: the NavierStokes attributes a fluid checkpoint copies (arrays and numbers)
 _NS_ARRAYS = ("u_n", "u_k", "p_k", "w_h")
-_NS_STATE = ("_u_nm1", "_P_nm1", "_dt_old", "face_pressure", "t", "last_iterations", "_steps_since_G")
+_NS_STATE = ("_u_nm1", "_P_nm1", "_p_nm1", "_dt_old", "face_pressure", "t", "last_iterations", "_steps_since_G")
 _MOTION_STATE = ("_d_prev", "_d_prev2", "_dt_prev", "steps")
 
 
@@ -153,7 +153,7 @@ class FluidSolver:
         clock at ``t``, the grid velocity zero, the next step backward Euler (no earlier level)."""
         ns, mo = self.fluid, self.motion
         ns.t = float(t)
-        ns._u_nm1, ns._P_nm1, ns._dt_old = None, None, None
+        ns._u_nm1, ns._P_nm1, ns._p_nm1, ns._dt_old = None, None, None, None
         mo._d_prev2, mo._dt_prev = None, None
         self._zero_grid_velocity()
 

@@ -82,7 +82,7 @@ def test_tube_mesh_convergence():
 
 def test_a_newton_failure_raises_with_the_steps_reached():
     m, Ri, H, L, data = tube("DV")
-    wall = tube_solid(data, m, Ri, H, L, 1.0, SolidConfig(max_iterations=2, max_cuts=1))
+    wall = tube_solid(data, m, Ri, H, L, 1.0, SolidConfig(max_iterations=2, max_cuts=1, control="pressure"))
     with pytest.raises(ConvergenceError, match=r"Newton failed at P = .* halvings") as err:
         wall.load(20 * MMHG)
     assert isinstance(err.value.partial, list) and err.value.iterations == 2 and err.value.residual > 0

@@ -1,6 +1,7 @@
 """The static wall's automatic load incrementation (``StaticWall._go``), on a stand-in for the Newton solve
 whose convergence radius is known: no DOLFINx needed."""
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -14,10 +15,12 @@ from venosus.units import MMHG
 class Wall:
     """A wall whose Newton solve converges when the pressure moved by at most ``radius`` (Pa) from
     the last converged state, in 3 iterations within half of it and in 9 beyond; its state ``w`` is
-    the pressure it converged to, and ``tries`` every pressure a solve was tried at."""
+    the pressure it converged to, and ``tries`` every pressure a solve was tried at. Pressure
+    increments only (``control="pressure"``): the displacement control that ``"auto"`` hands a hard load
+    to needs the DOLFINx wall (tests/threed/test_solid_control.py)."""
 
     def __init__(self, radius, config, P=0.0):
-        self.config, self.radius = config, radius
+        self.config, self.radius = replace(config, control="pressure"), radius
         self.P, self.s = SimpleNamespace(value=P), SimpleNamespace(value=0.0)
         self.w = SimpleNamespace(x=SimpleNamespace(array=np.array([P])))
         self.reports, self.log, self.tries = [], None, []
@@ -34,6 +37,7 @@ class Wall:
         return True, 3 if abs(P - last) <= r / 2 else 9, 1e-12
 
     go = StaticWall._go
+    record = StaticWall.record
 
 
 def increments(wall):

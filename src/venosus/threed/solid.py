@@ -25,7 +25,10 @@ after a failed one; after ``max_cuts`` halvings in a row
 (Measured: the DV wall, c1 = 374 Pa, inflates so far at a few mmHg that Newton from the zero-pressure
 state does not converge in one increment to 7.4 mmHg: its first update inverts cells, and a line search
 that cuts the step to 1e-3 creeps; the earlier rule, halvings counted over the whole load and no
-growth, spent 30 iterations on each failed try.)
+growth, spent 30 iterations on each failed try.) A rising pressure load can also be followed under
+displacement control, the mean normal displacement of the lumen surface prescribed and the pressure
+solved for (:mod:`venosus.threed.solid_control`; ``SolidConfig.control``): ``"auto"`` hands a load to
+it after ``displacement_after_cuts`` failed increments in a row.
 The quadrature degree is explicit (an automatic degree for the exponential compiles for minutes).
 DOLFINx is imported inside functions only.
 """
@@ -41,6 +44,8 @@ from venosus.units import MMHG
 
 #: penalty of the end constraints, relative to c1_max / H (a choice; its effect is measured in the tests)
 PENALTY_FACTOR = 1e6
+#: the ways a pressure load can be followed (SolidConfig.control)
+CONTROLS = ("auto", "pressure", "displacement")
 
 
 @dataclass(frozen=True)
@@ -94,6 +99,16 @@ class SolidConfig:
     fast_iterations: int = 6       # an increment converged in at most these doubles the next
     stretch_steps: int = 4         # increments of the end displacements
     penalty_factor: float = PENALTY_FACTOR
+    #: how a rising pressure load is followed: "pressure" (pressure increments only), "displacement"
+    #: (the mean normal displacement of the lumen surface as the control, venosus.threed.solid_control),
+    #: "auto" (pressure increments; the rest of the load under displacement control once
+    #: ``displacement_after_cuts`` increments in a row have failed)
+    control: str = "auto"
+    displacement_after_cuts: int = 1
+
+    def __post_init__(self):
+        if self.control not in CONTROLS:
+            raise InputError(f"wall solid control {self.control!r}: expected one of {CONTROLS}")
 
 
 @dataclass(frozen=True)
@@ -164,6 +179,12 @@ class StaticWall:
         self.P_field = fem.Function(fem.functionspace(mesh, ("Lagrange", 1)))
         self.s = fem.Constant(mesh, 0.0)  # fraction of the end displacements applied
         load = follower_load(mesh, self.P + self.P_field, F, v, ds(self.inner))
+        # for displacement control (venosus.threed.solid_control): the load of a unit pressure, the
+        # gradient of int u . N dA and the lumen surface's reference area
+        N = ufl.FacetNormal(mesh)
+        self.unit_load_form = fem.form(follower_load(mesh, fem.Constant(mesh, 1.0), F, v, ds(self.inner)))
+        self.normal_form = fem.form(-ufl.dot(v, N) * ds(self.inner))  # N of the solid: into the lumen
+        self.inner_area = mesh.comm.allreduce(fem.assemble_scalar(fem.form(1.0 * ds(self.inner))))
         constraint = end_penalty(mesh, self.ends, penalty_modulus(self), self.s, u, v, ds)
         residual = ufl.derivative(Pi, self.w, test) + load + constraint
         self.problem = NonlinearProblem(
@@ -171,6 +192,11 @@ class StaticWall:
             form_compiler_options={"quadrature_degree": cfg.quadrature_degree},
             petsc_options=newton_options(cfg))
         self._rings = {e.name: _ring_dofs(self, e) for e in self.ends}
+        self._control = None  # the DisplacementControl, made at its first use
+
+    def record(self, iterations: int, residual: float) -> None:
+        """Book a converged load step at the current pressure and stretch."""
+        self.reports.append(NewtonReport(float(self.P.value), float(self.s.value), int(iterations), float(residual)))
 
     # -- load stepping -----------------------------------------------------------------------
     def _newton(self) -> tuple[bool, int, float]:
@@ -192,7 +218,13 @@ class StaticWall:
         first = self._increment or cfg.first_increment
         frac = 1.0 if dP == 0.0 else min(1.0, first / dP)
         done, cuts = 0.0, 0
+        rising = P_target > P0 and s_target == s0  # a pressure load that displacement control can follow
         while done < 1.0 - 1e-12:
+            if rising and (cfg.control == "displacement"
+                           or (cfg.control == "auto" and cuts >= cfg.displacement_after_cuts)):
+                self.P.value = P0 + done * (P_target - P0)  # the state's (a failed try set another)
+                self._displacement_controlled(P_target, frac * dP)
+                return
             step = min(frac, 1.0 - done)
             saved = self.w.x.array.copy()
             self.P.value = P0 + (done + step) * (P_target - P0)
@@ -200,7 +232,7 @@ class StaticWall:
             ok, its, res = self._newton()
             if ok:
                 done, cuts = done + step, 0
-                self.reports.append(NewtonReport(float(self.P.value), float(self.s.value), its, res))
+                self.record(its, res)
                 frac = 2 * step if its <= cfg.fast_iterations else step
             else:
                 self.w.x.array[:] = saved
@@ -208,7 +240,8 @@ class StaticWall:
                 if self.log is not None:
                     self.log(f"  wall solid: Newton did not converge towards P = {float(self.P.value):.1f} Pa "
                              f"({its} iterations, residual {res:.2e}); halving the load increment")
-                if cuts > cfg.max_cuts:
+                handover = rising and cfg.control == "auto" and cuts >= cfg.displacement_after_cuts
+                if cuts > cfg.max_cuts and not handover:
                     self.P.value, self.s.value = P0 + done * (P_target - P0), s0 + done * (s_target - s0)
                     err = ConvergenceError(
                         f"wall solid: Newton failed at P = {float(self.P.value) + step * (P_target - P0):.1f} "
@@ -220,6 +253,22 @@ class StaticWall:
                 frac = step / 2
             if dP > 0.0:
                 self._increment = frac * dP  # where the next load starts
+
+    def _displacement_controlled(self, P_target: float, first: float) -> None:
+        """The rest of a rising pressure load under displacement control, from the current state
+        (the pressure of the last converged increment), control increments sized by ``first`` Pa."""
+        from venosus.threed.solid_control import DisplacementControl
+
+        if self._control is None:
+            self._control = DisplacementControl(self)
+        if self.log is not None:
+            self.log(f"  wall solid: displacement control from P = {float(self.P.value):.1f} Pa to {P_target:.1f} Pa")
+        try:
+            self._control.load(P_target, max(first, self.config.first_increment / 8))
+        except ConvergenceError as err:
+            err.partial = list(self.reports)
+            raise
+        self._increment = first
 
     def stretch(self) -> None:
         """Apply the end displacements ``Delta L`` at zero pressure (the first load steps)."""

@@ -1,0 +1,207 @@
+"""Displacement-controlled pressure loads of the static wall (:class:`venosus.threed.solid.StaticWall`).
+
+Why: the walls of Eq. 8.12 are soft, then stiffen exponentially. A tube of the LPV/IUV material at
+D/H 11 inflates from 1.1 to 1.4 times its radius between 1.1 and 3.6 mmHg (``dP/dlambda`` about
+6 mmHg there; the neo-Hookean part alone saturates at ``2 c1 H / R`` = 3.6 mmHg), and beyond 1.5 the
+exponential takes the pressure to 78 mmHg by 1.6 (:func:`venosus.wall.tube.tube_state`). A Newton
+step of a pressure increment taken with the soft tangent overshoots into the stiff part, where the
+residual overflows or cells invert, and the line search creeps (measured on the unloaded bifurcation
+of ``dv unload``: every full step infinite, accepted steps of 1e-6 to 1e-4, docs/coupling.md).
+
+How: the control is the mean normal displacement of the lumen surface, ``c(u) = int u . n dA / A``
+(``n`` the lumen's outward reference normal, into the wall: for a uniform tube the inner radius less
+``R_i``; linear in ``u``, so its gradient ``g`` is one assembled vector), and the
+lumen pressure ``P`` is an unknown. Each control value is a bordered Newton solve (Crisfield's
+bordering: one LU of the tangent ``J``, two solves, ``J a = -R``, ``J b = -dR/dP``, ``dP = -(c - c* +
+g.a) / g.b``, ``du = a + dP b``), whose steps stay bounded where ``dP/dc`` is small. The control moves
+in increments sized from the tangent (``dc/dP = g.b``), doubled when easy and halved on failure like
+the pressure increments, and capped by the tangent's prediction of the pressure left; once ``P``
+passes the target, safeguarded Newton steps on ``log P(c)`` come within 1e-3 of it and a
+pressure-controlled Newton lands on the target itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from venosus.errors import ConvergenceError
+
+#: Newton steps on P(c) to land on the target pressure (each a bordered solve) before giving up
+LANDING_STEPS = 8
+#: the landing's pressure-controlled Newton starts when a control state is this close to the target
+LANDING_RTOL = 1e-3
+#: a control increment is at most this multiple of the tangent's prediction for the pressure left
+OVERSHOOT = 1.5
+#: and at most this fraction of the thinnest wall (the tangent of a soft wall predicts far too much)
+MAX_STEP = 0.5
+
+
+@dataclass(frozen=True)
+class ControlStep:
+    """One converged displacement-controlled state: control ``c`` (m), pressure (Pa), iterations."""
+
+    control: float
+    pressure: float
+    iterations: int
+    residual: float
+
+
+class DisplacementControl:
+    """Bordered Newton solves of ``wall`` (a :class:`~venosus.threed.solid.StaticWall`) at given
+    values of the control ``c(u)``; :meth:`load` brings the wall to a target pressure through them."""
+
+    def __init__(self, wall):
+        from dolfinx.fem import petsc
+        from petsc4py import PETSc
+
+        self.wall = wall
+        snes = wall.problem.solver
+        self.snes = snes
+        self.J = snes.getJacobian()[0]
+        self.R = wall.w.x.petsc_vec.duplicate()
+        self.rP = wall.w.x.petsc_vec.duplicate()
+        g = petsc.assemble_vector(wall.normal_form)
+        g.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
+        self.g = g
+        self.area = wall.inner_area
+        self.ksp = PETSc.KSP().create(wall.mesh.comm)
+        self.ksp.setOptionsPrefix("venosus_solid_control_")
+        self.ksp.setType("preonly")
+        pc = self.ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType("mumps")
+        self.ksp.setFromOptions()
+        self.steps: list[ControlStep] = []
+        self.rate = float("nan")  # dc/dP (m/Pa) of the last converged state
+
+    def control(self) -> float:
+        """``c(u)`` of the current state (m)."""
+        return self.g.dot(self.wall.w.x.petsc_vec) / self.area
+
+    def _assemble(self, P: float):
+        from dolfinx.fem import petsc
+        from petsc4py import PETSc
+
+        wall = self.wall
+        x = wall.w.x.petsc_vec
+        wall.P.value = P
+        self.snes.computeFunction(x, self.R)
+        self.snes.computeJacobian(x, self.J)
+        with self.rP.localForm() as loc:
+            loc.set(0.0)
+        petsc.assemble_vector(self.rP, wall.unit_load_form)
+        self.rP.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
+
+    def tangent_rate(self) -> float:
+        """``dc/dP`` (m/Pa) of the current state along the pressure-controlled path."""
+        self._assemble(float(self.wall.P.value))
+        self.ksp.setOperators(self.J)
+        b = self.rP.duplicate()
+        self.ksp.solve(self.rP, b)
+        self.rate = -self.g.dot(b) / self.area
+        b.destroy()
+        return self.rate
+
+    def solve(self, target: float) -> ControlStep:
+        """The equilibrium with ``c(u) = target`` (m), from the current state; the pressure is the
+        solve's. Raises :class:`ConvergenceError` (state restored) when Newton does not converge."""
+        wall, cfg = self.wall, self.wall.config
+        x = wall.w.x.petsc_vec
+        saved, P0 = wall.w.x.array.copy(), float(wall.P.value)
+        P, res, a, b = P0, np.inf, x.duplicate(), x.duplicate()
+        try:
+            for it in range(1, cfg.max_iterations + 1):
+                self._assemble(P)
+                res = self.R.norm()
+                scale = max(abs(P), abs(P0), 1.0) * self.rP.norm()
+                gap = self.control() - target
+                on_target = abs(gap) <= 1e-9 * abs(target) + 1e-15
+                if np.isfinite(res) and res <= max(cfg.atol, cfg.rtol * scale) and on_target:
+                    if it > 1:  # dc/dP along the path (du/dP = b), of the last iteration's tangent
+                        self.rate = self.g.dot(b) / self.area
+                    step = ControlStep(target, P, it - 1, float(res))
+                    self.steps.append(step)
+                    wall.record(it - 1, float(res))
+                    return step
+                if not np.isfinite(res):
+                    break
+                self.ksp.setOperators(self.J)
+                self.R.scale(-1.0)
+                self.ksp.solve(self.R, a)
+                self.rP.scale(-1.0)
+                self.ksp.solve(self.rP, b)
+                dP = -(gap * self.area + self.g.dot(a)) / self.g.dot(b)
+                a.axpy(dP, b)
+                x.axpy(1.0, a)
+                wall.w.x.scatter_forward()
+                P += dP
+        finally:
+            a.destroy()
+            b.destroy()
+        wall.w.x.array[:] = saved
+        wall.P.value = P0
+        raise ConvergenceError(f"wall solid: displacement-controlled Newton did not converge at mean normal "
+                               f"displacement {target * 1e3:.4f} mm ({cfg.max_iterations} iterations, "
+                               f"residual {res:.3g})", iterations=cfg.max_iterations, residual=float(res))
+
+    def load(self, P_target: float, first: float) -> None:
+        """From the current converged state (pressure below ``P_target``, Pa) to ``P_target``: control
+        increments of about the tangent's response to ``first`` Pa (doubled when easy, halved on a
+        failure, never more than the tangent's prediction of ``OVERSHOOT`` times the pressure left nor
+        ``MAX_STEP`` times the thinnest wall), then :meth:`_land`."""
+        wall, cfg = self.wall, self.wall.config
+        rate = self.tangent_rate()
+        if not rate > 0.0:
+            raise ConvergenceError(f"wall solid: the control does not grow with the pressure at "
+                                   f"{float(wall.P.value):.1f} Pa (dc/dP {rate:.3g} m/Pa)", iterations=0,
+                                   residual=float("nan"))
+        dc, cuts = rate * first, 0
+        while True:
+            below = (wall.w.x.array.copy(), float(wall.P.value), self.control(), self.rate)
+            dc = min(dc, MAX_STEP * wall.thickness)
+            dc = min(dc, OVERSHOOT * self.rate * (P_target - below[1])) if self.rate > 0.0 else dc
+            try:
+                step = self.solve(below[2] + dc)
+            except ConvergenceError as err:
+                cuts += 1
+                if cuts > cfg.max_cuts:
+                    raise err
+                dc /= 2
+                continue
+            cuts = 0
+            if step.pressure >= P_target:
+                self._land(P_target, below, (step.control, step.pressure))
+                return
+            dc = 2 * dc if step.iterations <= cfg.fast_iterations else dc
+
+    def _land(self, P_target: float, low: tuple, high: tuple) -> None:
+        """The state at ``P_target`` between the states ``low`` (arrays, P, c, dc/dP) and ``high``
+        (c, P; the current state): Newton on ``log P(c) = log P_target`` with the path's slope of the
+        current state, bisection where it would leave the bracket; then a pressure-controlled Newton from the
+        state within ``LANDING_RTOL`` of the target onto it."""
+        wall = self.wall
+        lo, hi = low[2], high[0]
+        c, P = high
+        for _ in range(LANDING_STEPS):
+            if abs(P - P_target) <= LANDING_RTOL * abs(P_target):
+                break
+            # Newton on log P(c) (the wall's pressure grows about exponentially with the control)
+            guess = c + np.log(P_target / P) * P * self.rate if self.rate > 0.0 and P > 0.0 else np.nan
+            c = guess if lo < guess < hi else 0.5 * (lo + hi)
+            P = self.solve(c).pressure
+            if P < P_target:
+                lo = c
+            else:
+                hi = c
+        else:
+            raise ConvergenceError(f"wall solid: the landing on P = {P_target:.1f} Pa did not come within "
+                                   f"{LANDING_RTOL:g} of it in {LANDING_STEPS} control steps (P = {P:.1f} Pa)",
+                                   iterations=LANDING_STEPS, residual=abs(P - P_target))
+        wall.P.value = P_target
+        ok, its, res = wall._newton()
+        if not ok:
+            raise ConvergenceError(f"wall solid: the landing on P = {P_target:.1f} Pa did not converge "
+                                   f"({its} iterations, residual {res:.3g})", iterations=its, residual=res)
+        wall.record(its, res)

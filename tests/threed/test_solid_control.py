@@ -1,0 +1,105 @@
+"""Displacement-controlled pressure loads of the static wall (venosus.threed.solid_control) on the
+straight tube of tests/threed/test_solid.py, against the thick-walled tube of venosus.wall.tube (a
+closed form up to a quadrature through the wall): the bordered Newton solve at a given mean normal
+displacement finds the tube's pressure for that radius, and a load followed under displacement control
+ends at the tube's radius for the target pressure."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mpi4py")
+from mpi4py import MPI  # noqa: E402
+
+pytest.importorskip("dolfinx")
+pytest.importorskip("gmsh")
+
+from venosus.errors import ConvergenceError, InputError  # noqa: E402
+from venosus.threed.solid import SolidConfig, WallMaterial  # noqa: E402
+from venosus.threed.solid_tube import tube_mesh, tube_solid  # noqa: E402
+from venosus.units import MMHG  # noqa: E402
+from venosus.wall.materials import IsoExp  # noqa: E402
+from venosus.wall.tube import TubeGeometry, inflate, tube_state  # noqa: E402
+
+#: the DV outlet tube of test_solid.py (Table 8.2's DV material, D/H 18)
+RI, DH = 1.3e-3, 18.0
+H = 2 * RI / DH
+#: the tests' tolerance against the tube model (test_solid.py's: 0.5 %)
+RTOL = 5e-3
+
+
+def _wall(config, lambda_z=1.0):
+    m = WallMaterial.from_thesis("DV")
+    wall = tube_solid(tube_mesh(MPI.COMM_WORLD, RI, H, 3 * H, 1), m, RI, H, 3 * H, lambda_z, config)
+    wall.stretch()
+    return wall, IsoExp.from_ck(m.c1, m.k1, m.k2)
+
+
+def test_the_bordered_solve_finds_the_tubes_pressure_for_a_given_radius():
+    """At a prescribed mean normal displacement of the lumen surface (for the uniform tube, the inner
+    radius less R_i) the pressure is an unknown of the solve: it must be the tube model's p(r_i), here
+    across the DV material's soft part and into its stiffening (r_i / R_i 1.2-1.5). Further out the
+    pressure grows so steeply with the radius (r_i / R_i 1.6: 113 mmHg) that the mesh's 0.1 % in the
+    radius is 2 % in it."""
+    from venosus.threed.solid_control import DisplacementControl
+
+    wall, material = _wall(SolidConfig())
+    ctl = DisplacementControl(wall)
+    assert abs(ctl.control()) < 1e-12  # stretched at zero pressure: the lumen surface has not moved
+    geometry = TubeGeometry.from_thickness(RI, H)
+    for ratio in (1.2, 1.4, 1.5):
+        step = ctl.solve((ratio - 1.0) * RI)
+        ri = wall.inner_radius("end")
+        assert ri / RI == pytest.approx(ratio, rel=1e-3)  # the control is the radial displacement here
+        exact = float(tube_state(material, geometry, 1.0, ri).p)
+        assert step.pressure == pytest.approx(exact, rel=RTOL), f"r_i/R_i {ratio}"
+        assert step.residual < 1e-9
+    assert len(wall.reports) == 4 + 3  # the stretch's four steps, then one per control value
+
+
+def test_a_load_under_displacement_control_ends_at_the_tubes_radius():
+    """``control="displacement"``: the load to 20 mmHg goes by control increments and lands on the
+    pressure itself (its last report), at the tube model's radius, as the pressure-controlled load does."""
+    P = 20 * MMHG
+    disp, material = _wall(SolidConfig(control="displacement"), lambda_z=1.1)
+    disp.load(P)
+    press, _ = _wall(SolidConfig(control="pressure"), lambda_z=1.1)
+    press.load(P)
+    exact = float(inflate(material, TubeGeometry.from_thickness(RI, H), 1.1, np.array([P])).ri[0])
+    assert disp.reports[-1].pressure == pytest.approx(P, rel=1e-12)
+    assert disp.inner_radius("end") == pytest.approx(exact, rel=RTOL)
+    assert disp.inner_radius("end") == pytest.approx(press.inner_radius("end"), rel=1e-6)
+    assert disp._control is not None and len(disp._control.steps) >= 2
+
+
+def test_auto_control_takes_over_a_load_that_pressure_increments_cannot_follow():
+    """One pressure increment of 20 mmHg from the stretched state fails (the first Newton step
+    overshoots into the stiff part); with ``control="pressure"`` and no halving allowed the load fails,
+    with ``"auto"`` (the default) the rest of it goes under displacement control after that failure and ends at the
+    tube's radius."""
+    P = 20 * MMHG
+    one_go = dict(first_increment=P, max_cuts=0)
+    wall, _ = _wall(SolidConfig(control="pressure", **one_go), lambda_z=1.1)
+    with pytest.raises(ConvergenceError):
+        wall.load(P)
+    wall, material = _wall(SolidConfig(**one_go), lambda_z=1.1)
+    wall.load(P)
+    exact = float(inflate(material, TubeGeometry.from_thickness(RI, H), 1.1, np.array([P])).ri[0])
+    assert wall._control is not None
+    assert wall.inner_radius("end") == pytest.approx(exact, rel=RTOL)
+
+
+def test_a_displacement_controlled_failure_raises_with_the_steps_reached():
+    """One Newton iteration per solve is too few: the control increments are halved ``max_cuts`` times,
+    then the load fails with a one-line error naming the control value, and the states reached so
+    far (the stretch) in ``partial``."""
+    wall, _ = _wall(SolidConfig(control="displacement", max_iterations=1, max_cuts=1))
+    with pytest.raises(ConvergenceError, match=r"displacement-controlled Newton did not converge at mean normal "
+                                               r"displacement .* mm \(1 iterations") as err:
+        wall.load(20 * MMHG)
+    assert len(err.value.partial) == 4 and err.value.residual > 0
+    assert float(wall.P.value) == 0.0  # the state is the last converged one
+
+
+def test_an_unknown_control_is_refused():
+    with pytest.raises(InputError, match="control"):
+        SolidConfig(control="arc")

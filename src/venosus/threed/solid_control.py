@@ -159,11 +159,11 @@ class DisplacementControl:
                                    residual=float("nan"))
         dc, cuts = rate * first, 0
         while True:
-            below = (wall.w.x.array.copy(), float(wall.P.value), self.control(), self.rate)
+            P_below, c_below = float(wall.P.value), self.control()
             dc = min(dc, MAX_STEP * wall.thickness)
-            dc = min(dc, OVERSHOOT * self.rate * (P_target - below[1])) if self.rate > 0.0 else dc
+            dc = min(dc, OVERSHOOT * self.rate * (P_target - P_below)) if self.rate > 0.0 else dc
             try:
-                step = self.solve(below[2] + dc)
+                step = self.solve(c_below + dc)
             except ConvergenceError as err:
                 cuts += 1
                 if cuts > cfg.max_cuts:
@@ -172,17 +172,17 @@ class DisplacementControl:
                 continue
             cuts = 0
             if step.pressure >= P_target:
-                self._land(P_target, below, (step.control, step.pressure))
+                self._land(P_target, c_below, (step.control, step.pressure))
                 return
             dc = 2 * dc if step.iterations <= cfg.fast_iterations else dc
 
-    def _land(self, P_target: float, low: tuple, high: tuple) -> None:
-        """The state at ``P_target`` between the states ``low`` (arrays, P, c, dc/dP) and ``high``
-        (c, P; the current state): Newton on ``log P(c) = log P_target`` with the path's slope of the
-        current state, bisection where it would leave the bracket; then a pressure-controlled Newton from the
-        state within ``LANDING_RTOL`` of the target onto it."""
+    def _land(self, P_target: float, c_low: float, high: tuple) -> None:
+        """The state at ``P_target`` between the control ``c_low`` (a state below the target) and
+        ``high`` (c, P; the current state, above it): Newton on ``log P(c) = log P_target`` with the
+        path's slope of the current state, bisection where it would leave the bracket; then a
+        pressure-controlled Newton from the state within ``LANDING_RTOL`` of the target onto it."""
         wall = self.wall
-        lo, hi = low[2], high[0]
+        lo, hi = c_low, high[0]
         c, P = high
         for _ in range(LANDING_STEPS):
             if abs(P - P_target) <= LANDING_RTOL * abs(P_target):

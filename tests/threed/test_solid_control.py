@@ -75,7 +75,8 @@ def test_auto_control_takes_over_a_load_that_pressure_increments_cannot_follow()
     """One pressure increment of 20 mmHg from the stretched state fails (the first Newton step
     overshoots into the stiff part); with ``control="pressure"`` and no halving allowed the load fails,
     with ``"auto"`` (the default) the rest of it goes under displacement control after that failure and ends at the
-    tube's radius."""
+    tube's radius. A later rising load of the same wall goes under displacement control at once (no
+    pressure increment is tried), each control step logged, and ends at the tube's radius too."""
     P = 20 * MMHG
     one_go = dict(first_increment=P, max_cuts=0)
     wall, _ = _wall(SolidConfig(control="pressure", **one_go), lambda_z=1.1)
@@ -85,6 +86,16 @@ def test_auto_control_takes_over_a_load_that_pressure_increments_cannot_follow()
     wall.load(P)
     exact = float(inflate(material, TubeGeometry.from_thickness(RI, H), 1.1, np.array([P])).ri[0])
     assert wall._control is not None
+    assert wall.inner_radius("end") == pytest.approx(exact, rel=RTOL)
+    told = []
+    wall.log = told.append
+    steps_before = len(wall._control.steps)
+    wall.load(1.25 * P)
+    assert not any("did not converge" in m for m in told)
+    assert any("displacement control from" in m for m in told)
+    assert len(wall._control.steps) > steps_before
+    assert sum("wall solid: control " in m for m in told) >= 1
+    exact = float(inflate(material, TubeGeometry.from_thickness(RI, H), 1.1, np.array([1.25 * P])).ri[0])
     assert wall.inner_radius("end") == pytest.approx(exact, rel=RTOL)
 
 

@@ -28,7 +28,9 @@ that cuts the step to 1e-3 creeps; the earlier rule, halvings counted over the w
 growth, spent 30 iterations on each failed try.) A rising pressure load can also be followed under
 displacement control, the mean normal displacement of the lumen surface prescribed and the pressure
 solved for (:mod:`venosus.threed.solid_control`; ``SolidConfig.control``): ``"auto"`` hands a load to
-it after ``displacement_after_cuts`` failed increments in a row.
+it after ``displacement_after_cuts`` failed increments in a row, and every later rising load of the same
+wall goes to it at once (measured on the unloaded bifurcation of ``dv unload``: the pressure increments
+that failed first cost 365 s of the 670 s from 7.41 to 9.65 mmHg; docs/coupling.md).
 The quadrature degree is explicit (an automatic degree for the exponential compiles for minutes).
 DOLFINx is imported inside functions only.
 """
@@ -101,8 +103,8 @@ class SolidConfig:
     penalty_factor: float = PENALTY_FACTOR
     #: how a rising pressure load is followed: "pressure" (pressure increments only), "displacement"
     #: (the mean normal displacement of the lumen surface as the control, venosus.threed.solid_control),
-    #: "auto" (pressure increments; the rest of the load under displacement control once
-    #: ``displacement_after_cuts`` increments in a row have failed)
+    #: "auto" (pressure increments; the rest of the load, and every later rising load of the wall, under
+    #: displacement control once ``displacement_after_cuts`` increments in a row have failed)
     control: str = "auto"
     displacement_after_cuts: int = 1
 
@@ -220,8 +222,8 @@ class StaticWall:
         done, cuts = 0.0, 0
         rising = P_target > P0 and s_target == s0  # a pressure load that displacement control can follow
         while done < 1.0 - 1e-12:
-            if rising and (cfg.control == "displacement"
-                           or (cfg.control == "auto" and cuts >= cfg.displacement_after_cuts)):
+            if rising and (cfg.control == "displacement" or (cfg.control == "auto" and (
+                    cuts >= cfg.displacement_after_cuts or self._control is not None))):
                 self.P.value = P0 + done * (P_target - P0)  # the state's (a failed try set another)
                 self._displacement_controlled(P_target, frac * dP)
                 return

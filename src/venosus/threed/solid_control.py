@@ -22,6 +22,7 @@ pressure-controlled Newton lands on the target itself.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,6 +76,7 @@ class DisplacementControl:
         self.ksp.setFromOptions()
         self.steps: list[ControlStep] = []
         self.rate = float("nan")  # dc/dP (m/Pa) of the last converged state
+        self.increment = 0.0  # m: the control increment the last load ended with (where the next starts)
 
     def control(self) -> float:
         """``c(u)`` of the current state (m)."""
@@ -111,6 +113,7 @@ class DisplacementControl:
         x = wall.w.x.petsc_vec
         saved, P0 = wall.w.x.array.copy(), float(wall.P.value)
         P, res, a, b = P0, np.inf, x.duplicate(), x.duplicate()
+        it = 0
         try:
             for it in range(1, cfg.max_iterations + 1):
                 self._assemble(P)
@@ -143,38 +146,50 @@ class DisplacementControl:
         wall.w.x.array[:] = saved
         wall.P.value = P0
         raise ConvergenceError(f"wall solid: displacement-controlled Newton did not converge at mean normal "
-                               f"displacement {target * 1e3:.4f} mm ({cfg.max_iterations} iterations, "
-                               f"residual {res:.3g})", iterations=cfg.max_iterations, residual=float(res))
+                               f"displacement {target * 1e3:.4f} mm ({it} iterations, residual {res:.3g})",
+                               iterations=it, residual=float(res))
 
     def load(self, P_target: float, first: float) -> None:
         """From the current converged state (pressure below ``P_target``, Pa) to ``P_target``: control
         increments of about the tangent's response to ``first`` Pa (doubled when easy, halved on a
         failure, never more than the tangent's prediction of ``OVERSHOOT`` times the pressure left nor
-        ``MAX_STEP`` times the thinnest wall), then :meth:`_land`."""
+        ``MAX_STEP`` times the thinnest wall; a later load starts from the increment the last one ended
+        with where that is larger), then :meth:`_land`. Each control step is logged (``wall.log``)."""
         wall, cfg = self.wall, self.wall.config
         rate = self.tangent_rate()
         if not rate > 0.0:
             raise ConvergenceError(f"wall solid: the control does not grow with the pressure at "
                                    f"{float(wall.P.value):.1f} Pa (dc/dP {rate:.3g} m/Pa)", iterations=0,
                                    residual=float("nan"))
-        dc, cuts = rate * first, 0
+        dc, cuts = max(rate * first, self.increment), 0
         while True:
             P_below, c_below = float(wall.P.value), self.control()
             dc = min(dc, MAX_STEP * wall.thickness)
             dc = min(dc, OVERSHOOT * self.rate * (P_target - P_below)) if self.rate > 0.0 else dc
+            t0 = time.perf_counter()
             try:
                 step = self.solve(c_below + dc)
             except ConvergenceError as err:
+                self._tell(f"control step of {dc * 1e6:.3g} um from P = {P_below:.1f} Pa failed "
+                           f"({time.perf_counter() - t0:.0f} s: {err.iterations} iterations, residual "
+                           f"{err.residual:.2g}); halving it")
                 cuts += 1
                 if cuts > cfg.max_cuts:
                     raise err
                 dc /= 2
                 continue
+            self._tell(f"control {step.control * 1e3:.4f} mm (+{dc * 1e6:.3g} um): P = {step.pressure:.1f} Pa, "
+                       f"{step.iterations} iterations, {time.perf_counter() - t0:.0f} s")
             cuts = 0
+            self.increment = dc
             if step.pressure >= P_target:
                 self._land(P_target, c_below, (step.control, step.pressure))
                 return
             dc = 2 * dc if step.iterations <= cfg.fast_iterations else dc
+
+    def _tell(self, message: str) -> None:
+        if self.wall.log is not None:
+            self.wall.log("    wall solid: " + message)
 
     def _land(self, P_target: float, c_low: float, high: tuple) -> None:
         """The state at ``P_target`` between the control ``c_low`` (a state below the target) and

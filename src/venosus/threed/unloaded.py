@@ -88,6 +88,7 @@ def loaded_ratios(comm, geom, grid, pressures: DesignPressures, log=None) -> dic
     from venosus.threed.wall_static import bifurcation_wall
 
     wall, _ = bifurcation_wall(comm, geom, grid)
+    wall.log = log  # the load steps' progress (halvings, displacement-controlled steps)
     wall.stretch()
     V, umap = wall.W.sub(0).collapse()
     fdim = wall.mesh.topology.dim - 1

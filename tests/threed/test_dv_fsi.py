@@ -39,6 +39,25 @@ def test_the_diameter_of_a_cylinder_follows_a_uniform_radial_displacement():
     assert s.diameter(d) == pytest.approx(2 * (R + delta), rel=1e-12)
 
 
+def test_a_vessel_that_moves_sideways_keeps_its_diameter():
+    """The ring's in-plane translation is not a widening: a shift of 1.5 R (the DV inlet of dv unload's
+    wall moves 1.4-1.6 mm with the junction) leaves the diameter at 2 R, and with a radial displacement
+    the diameter is 2 (R + delta), as without the shift. About the fixed axis the shifted ring would read
+    twice the mean of |R e_r + s| over the ring (3.34 R here, computed below)."""
+    R, delta = 1.0e-3, 3.0e-5
+    X = _cylinder(R, n_theta=48)
+    s = SectionDiameter("DVin_0", X, (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), R)
+    shift = np.array([0.0, -1.5 * R, 0.0])
+    assert s.diameter(np.tile(shift, (len(X), 1))) == pytest.approx(2 * R, rel=1e-12)
+    r = np.hypot(X[:, 0], X[:, 1])
+    er = np.column_stack([X[:, 0] / r, X[:, 1] / r, np.zeros(len(X))])
+    assert s.diameter(delta * er + shift) == pytest.approx(2 * (R + delta), rel=1e-12)
+    # what the fixed axis would read: 2 mean |R e_r + s|, the mean over the 48 ring angles
+    th = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    fixed = 2 * np.mean(np.hypot(R * np.cos(th), R * np.sin(th) - 1.5 * R))
+    assert fixed > 3.3 * R and abs(s.diameter(np.tile(shift, (len(X), 1))) - fixed) > R
+
+
 def test_a_section_without_enough_wall_nodes_is_a_one_line_error():
     R = 1.0e-3
     X = _cylinder(R, n_theta=MIN_DIAMETER_NODES - 1, zs=(0.0,))

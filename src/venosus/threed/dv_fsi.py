@@ -33,9 +33,10 @@ Measurements on the moving mesh:
   moving section's to the extent that the motion near it is a uniform dilation (the wall moves a few
   per cent of the radius), and its area is the reference area (so Q_X / A_X is not the moving
   section's mean velocity: the face flows are, measured on the current mesh);
-* the lumen diameter at a section (:class:`SectionDiameter`): twice the mean distance from the section
-  axis of the deformed interface nodes within half a local radius of the section plane, from the
-  replicated interface displacement; ``DPI = max D / min D - 1`` over the last cycle (Eq. 8.9, spline
+* the lumen diameter at a section (:class:`SectionDiameter`): twice the mean distance of the deformed
+  interface nodes within half a local radius of the section plane from the section axis carried with
+  them (the axis moved by the nodes' mean in-plane displacement: a vessel that moves sideways is not a
+  wider one), from the replicated interface displacement; ``DPI = max D / min D - 1`` over the last cycle (Eq. 8.9, spline
   extrema of Sec. 8.3.4); ``DPI_DVin`` is the mean over the three sections of the DV-inlet sample volume.
 """
 
@@ -92,10 +93,16 @@ class SectionDiameter:
         self.reference = self.diameter(np.zeros_like(X))
 
     def diameter(self, displacement: np.ndarray) -> float:
-        """The diameter (m) for the interface displacement ``displacement`` ((n, 3), m)."""
-        d = self.X + displacement[self.mask] - self.centre
+        """The diameter (m) for the interface displacement ``displacement`` ((n, 3), m): about the section
+        axis moved by the nodes' mean in-plane displacement (a rigid shift of the ring changes nothing;
+        measured on dv unload's wall, where the DV inlet moves 1.4-1.6 mm with the junction, the fixed
+        axis read 3-5 times the reference diameter for a lumen 1.2-1.7 times wider)."""
+        u = displacement[self.mask]
+        d = self.X + u - self.centre
         d -= np.outer(d @ self.normal, self.normal)
-        return 2.0 * float(np.mean(np.linalg.norm(d, axis=1)))
+        shift = u.mean(axis=0)
+        shift -= (shift @ self.normal) * self.normal
+        return 2.0 * float(np.mean(np.linalg.norm(d - shift, axis=1)))
 
 
 class DVFSI:

@@ -1,0 +1,36 @@
+"""The DV-inlet diameter of the saved 9.84 mmHg state two ways: about the section's reference centre
+(dv unload before 2026-12-25) and about the ring's translated centre; and how far each section moved."""
+import os
+DIR = os.environ.get("UNLOAD_WALL_DIR", "out/unload_wall")  # the saved states (trace.py writes them)
+from mpi4py import MPI
+import numpy as np
+import venosus.threed  # noqa
+from dolfinx import fem
+from venosus.threed.geometry import Bifurcation
+from venosus.threed import mesh as mesh_mod
+from venosus.threed.wall_static import bifurcation_wall
+from venosus.threed.dv_fsi import SectionDiameter
+from venosus.threed.unloaded import DVIN_SECTIONS
+from venosus.units import MM
+
+comm = MPI.COMM_WORLD
+base = Bifurcation.from_case(2)
+D0 = dict(D_IUV=4.123, D_LPV=2.394, D_DVin=0.696, D_DVout=1.789)
+notch = float(base.notch_radius) * D0["D_DVin"] / float(base.D_DVin)
+geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, notch_radius=notch))
+wall, facts = bifurcation_wall(comm, geom, mesh_mod.dv_resolved(1, 3.0))
+wall.w.x.array[:] = np.load(f"{DIR}/state_9.84.npy")
+V, umap = wall.W.sub(0).collapse()
+inner = fem.locate_dofs_topological(V, 2, wall.facet_tags.find(wall.inner))
+X = V.tabulate_dof_coordinates()[inner]
+u = wall.w.x.array[np.asarray(umap)].reshape(-1, 3)[inner]
+for name in DVIN_SECTIONS:
+    c, nrm, _ = geom.sections()[name]
+    g = SectionDiameter(name, X, c * MM, nrm, geom.dv_radius(float(np.dot(c, geom.dv_direction))) * MM)
+    d = g.X + u[g.mask] - g.centre
+    d -= np.outer(d @ g.normal, g.normal)
+    shift = (u[g.mask] - np.outer(u[g.mask] @ g.normal, g.normal)).mean(axis=0)
+    about_moved = 2 * np.mean(np.linalg.norm(d - shift, axis=1))
+    print(f"{name}: reference D {g.reference / MM:.3f} mm; loaded about the reference centre {g.diameter(u) / MM:.3f} mm "
+          f"(ratio {g.diameter(u) / g.reference:.3f}); about the moved ring {about_moved / MM:.3f} mm "
+          f"(ratio {about_moved / g.reference:.3f}); ring shift {np.round(shift / MM, 3)} mm")

@@ -30,7 +30,9 @@ for name in DVIN_SECTIONS:
     d = g.X + u[g.mask] - g.centre
     d -= np.outer(d @ g.normal, g.normal)
     shift = (u[g.mask] - np.outer(u[g.mask] @ g.normal, g.normal)).mean(axis=0)
-    about_moved = 2 * np.mean(np.linalg.norm(d - shift, axis=1))
-    print(f"{name}: reference D {g.reference / MM:.3f} mm; loaded about the reference centre {g.diameter(u) / MM:.3f} mm "
-          f"(ratio {g.diameter(u) / g.reference:.3f}); about the moved ring {about_moved / MM:.3f} mm "
+    about_moved = 2 * np.mean(np.linalg.norm(d - shift, axis=1))  # SectionDiameter.diameter since 2026-12-25
+    about_fixed = 2 * np.mean(np.linalg.norm(d, axis=1))  # its value before
+    assert abs(g.diameter(u) - about_moved) <= 1e-12 * about_moved
+    print(f"{name}: reference D {g.reference / MM:.3f} mm; loaded about the reference centre {about_fixed / MM:.3f} mm "
+          f"(ratio {about_fixed / g.reference:.3f}); about the moved ring {about_moved / MM:.3f} mm "
           f"(ratio {about_moved / g.reference:.3f}); ring shift {np.round(shift / MM, 3)} mm")

@@ -1,26 +1,15 @@
 """At the saved states: the tangent response du/dP (J b = -dR/dP): its out-of-plane (z) mean over the DV
 band and the inflation rate; and the inertia of the symmetric tangent (extra negative pivots)."""
-import os
-DIR = os.environ.get("UNLOAD_WALL_DIR", "out/unload_wall")  # the saved states (trace.py writes them)
 import sys, time, os
 from mpi4py import MPI
+from common import DIR, log, wall_of_iteration_2
 import numpy as np
 import venosus.threed  # noqa
 from petsc4py import PETSc
 from dolfinx.fem import petsc
-from venosus.threed.geometry import Bifurcation
-from venosus.threed import mesh as mesh_mod
-from venosus.threed.wall_static import bifurcation_wall
 from venosus.units import MMHG, MM
 
-comm = MPI.COMM_WORLD
-T0 = time.perf_counter()
-log = lambda s: print(f"[{time.perf_counter() - T0:7.1f}] {s}", flush=True)
-base = Bifurcation.from_case(2)
-D0 = dict(D_IUV=4.123, D_LPV=2.394, D_DVin=0.696, D_DVout=1.789)
-notch = float(base.notch_radius) * D0["D_DVin"] / float(base.D_DVin)
-geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, notch_radius=notch))
-wall, facts = bifurcation_wall(comm, geom, mesh_mod.dv_resolved(1, 3.0))
+comm, geom, wall = wall_of_iteration_2()
 snes = wall.problem.solver
 x = wall.w.x.petsc_vec
 R = x.duplicate(); J = snes.getJacobian()[0]; b = x.duplicate(); rP = x.duplicate()

@@ -1,24 +1,15 @@
 """The DV-inlet diameter of the saved 9.84 mmHg state two ways: about the section's reference centre
 (dv unload before 2026-12-25) and about the ring's translated centre; and how far each section moved."""
-import os
-DIR = os.environ.get("UNLOAD_WALL_DIR", "out/unload_wall")  # the saved states (trace.py writes them)
 from mpi4py import MPI
+from common import DIR, log, wall_of_iteration_2
 import numpy as np
 import venosus.threed  # noqa
 from dolfinx import fem
-from venosus.threed.geometry import Bifurcation
-from venosus.threed import mesh as mesh_mod
-from venosus.threed.wall_static import bifurcation_wall
 from venosus.threed.dv_fsi import SectionDiameter
 from venosus.threed.unloaded import DVIN_SECTIONS
 from venosus.units import MM
 
-comm = MPI.COMM_WORLD
-base = Bifurcation.from_case(2)
-D0 = dict(D_IUV=4.123, D_LPV=2.394, D_DVin=0.696, D_DVout=1.789)
-notch = float(base.notch_radius) * D0["D_DVin"] / float(base.D_DVin)
-geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, notch_radius=notch))
-wall, facts = bifurcation_wall(comm, geom, mesh_mod.dv_resolved(1, 3.0))
+comm, geom, wall = wall_of_iteration_2()
 wall.w.x.array[:] = np.load(f"{DIR}/state_9.84.npy")
 V, umap = wall.W.sub(0).collapse()
 inner = fem.locate_dofs_topological(V, 2, wall.facet_tags.find(wall.inner))

@@ -1,25 +1,14 @@
 """At the saved 4 mmHg state of the iteration-2 wall: is the Jacobian consistent (finite differences),
 are the MUMPS solves accurate, and how does a plain Newton converge for a 0.5 mmHg increment?"""
-import os
-DIR = os.environ.get("UNLOAD_WALL_DIR", "out/unload_wall")  # the saved states (trace.py writes them)
 import sys, time
 from mpi4py import MPI
+from common import DIR, log, wall_of_iteration_2
 import numpy as np
 import venosus.threed  # noqa
 from petsc4py import PETSc
-from venosus.threed.geometry import Bifurcation
-from venosus.threed import mesh as mesh_mod
-from venosus.threed.wall_static import bifurcation_wall
 from venosus.units import MMHG
 
-comm = MPI.COMM_WORLD
-T0 = time.perf_counter()
-log = lambda s: print(f"[{time.perf_counter() - T0:7.1f}] {s}", flush=True)
-base = Bifurcation.from_case(2)
-D0 = dict(D_IUV=4.123, D_LPV=2.394, D_DVin=0.696, D_DVout=1.789)
-notch = float(base.notch_radius) * D0["D_DVin"] / float(base.D_DVin)
-geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, notch_radius=notch))
-wall, facts = bifurcation_wall(comm, geom, mesh_mod.dv_resolved(1, 3.0))
+comm, geom, wall = wall_of_iteration_2()
 state = np.load(f"{DIR}/state_4.0.npy")
 assert state.shape == wall.w.x.array.shape, (state.shape, wall.w.x.array.shape)
 wall.w.x.array[:] = state; wall.w.x.scatter_forward()

@@ -1,25 +1,14 @@
 """From the saved 4 and 5 mmHg states: Newton to 6 mmHg from (a) the 5 mmHg state, (b) the secant in P,
 (c) the secant in log P; full steps and SNES (bt line search) each; iterations and residual history."""
-import os
-DIR = os.environ.get("UNLOAD_WALL_DIR", "out/unload_wall")  # the saved states (trace.py writes them)
 import sys, time
 from mpi4py import MPI
+from common import DIR, log, wall_of_iteration_2
 import numpy as np
 import venosus.threed  # noqa
 from petsc4py import PETSc
-from venosus.threed.geometry import Bifurcation
-from venosus.threed import mesh as mesh_mod
-from venosus.threed.wall_static import bifurcation_wall
 from venosus.units import MMHG
 
-comm = MPI.COMM_WORLD
-T0 = time.perf_counter()
-log = lambda s: print(f"[{time.perf_counter() - T0:7.1f}] {s}", flush=True)
-base = Bifurcation.from_case(2)
-D0 = dict(D_IUV=4.123, D_LPV=2.394, D_DVin=0.696, D_DVout=1.789)
-notch = float(base.notch_radius) * D0["D_DVin"] / float(base.D_DVin)
-geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, notch_radius=notch))
-wall, facts = bifurcation_wall(comm, geom, mesh_mod.dv_resolved(1, 3.0))
+comm, geom, wall = wall_of_iteration_2()
 s4, s5 = np.load(f"{DIR}/state_4.0.npy"), np.load(f"{DIR}/state_5.0.npy")
 P4, P5, P6 = 4.0, 5.0, float(sys.argv[1]) if len(sys.argv) > 1 else 6.0
 wall.s.value = 1.0

@@ -1,27 +1,16 @@
 """Pseudo-transient continuation (J + sigma M) du = -R, sigma by SER, from a saved state to a target pressure."""
-import os
-DIR = os.environ.get("UNLOAD_WALL_DIR", "out/unload_wall")  # the saved states (trace.py writes them)
 import sys, time
 from mpi4py import MPI
+from common import DIR, log, wall_of_iteration_2
 import numpy as np
 import venosus.threed  # noqa
 import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc
 from petsc4py import PETSc
-from venosus.threed.geometry import Bifurcation
-from venosus.threed import mesh as mesh_mod
-from venosus.threed.wall_static import bifurcation_wall
 from venosus.units import MMHG, MM
 
-comm = MPI.COMM_WORLD
-T0 = time.perf_counter()
-log = lambda s: print(f"[{time.perf_counter() - T0:7.1f}] {s}", flush=True)
-base = Bifurcation.from_case(2)
-D0 = dict(D_IUV=4.123, D_LPV=2.394, D_DVin=0.696, D_DVout=1.789)
-notch = float(base.notch_radius) * D0["D_DVin"] / float(base.D_DVin)
-geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, notch_radius=notch))
-wall, facts = bifurcation_wall(comm, geom, mesh_mod.dv_resolved(1, 3.0))
+comm, geom, wall = wall_of_iteration_2()
 MODE = sys.argv[4]
 Pfrom, Pto, gamma = float(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
 wall.w.x.array[:] = np.load(f"{DIR}/state_{Pfrom}.npy"); wall.w.x.scatter_forward()

@@ -1,27 +1,16 @@
 """Trace every bordered Newton iteration of the displacement-controlled load of the iteration-2 wall."""
-import os
-DIR = os.environ.get("UNLOAD_WALL_DIR", "out/unload_wall")  # the saved states (trace.py writes them)
-os.makedirs(DIR, exist_ok=True)
 import os, sys, time
 from mpi4py import MPI
+from common import DIR, log, wall_of_iteration_2
 import numpy as np
 import venosus.threed  # noqa
-from venosus.threed.geometry import Bifurcation
-from venosus.threed import mesh as mesh_mod
-from venosus.threed.wall_static import bifurcation_wall
 from venosus.threed import solid_control as sc
 from venosus.threed.solid import SolidConfig
 from venosus.errors import ConvergenceError
 from venosus.units import MMHG
 
-comm = MPI.COMM_WORLD
-T0 = time.perf_counter()
-log = lambda s: print(f"[{time.perf_counter() - T0:7.1f}] {s}", flush=True)
-base = Bifurcation.from_case(2)
-D0 = dict(D_IUV=4.123, D_LPV=2.394, D_DVin=0.696, D_DVout=1.789)
-notch = float(base.notch_radius) * D0["D_DVin"] / float(base.D_DVin)
-geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, notch_radius=notch))
-wall, facts = bifurcation_wall(comm, geom, mesh_mod.dv_resolved(1, 3.0), config=SolidConfig(control=os.environ.get("CONTROL", "auto")))
+os.makedirs(DIR, exist_ok=True)
+comm, geom, wall = wall_of_iteration_2(SolidConfig(control=os.environ.get("CONTROL", "auto")))
 wall.log = log
 orig_assemble, orig_solve = sc.DisplacementControl._assemble, sc.DisplacementControl.solve
 def _assemble(self, P):

@@ -116,3 +116,30 @@ def test_resume_refuses_a_file_made_for_another_problem(tmp_path, capsys):
     rc = main(["dv", "unload", "--pressures-mmhg", "9.8,9.6,7.5", "--resume", str(f), "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert rc == 2 and "made at P_DV = 7.4 mmHg, this run has 7.5 mmHg" in err
+
+
+def test_the_secant_update_reaches_the_fixed_point_in_fewer_iterations(monkeypatch):
+    """A stand-in whose DV-inlet ratio grows with its own D0, r(D) = 1.2 + 0.33 D / mm (about what dv
+    unload measured: 1.37 at 0.70 mm, 1.53 at 1.17), the others constant: the fixed point D = T / r(D)
+    is the root of 0.33 D^2 + 1.2 D - T = 0 (T = 1.6 mm). The plain update contracts by
+    |d(T / r)/dD| = 0.33 T / r^2 = 0.24 per iteration there; the safeguarded secant step converges
+    superlinearly. Both land on the root (to the tolerance), the secant in fewer iterations."""
+    import math
+
+    from venosus.threed import mesh as mesh_mod
+    from venosus.threed import unloaded
+
+    def ratios(comm, geom, grid, p, log=None):
+        return {"D_IUV": 1.47, "D_LPV": 1.46, "D_DVin": 1.2 + 0.33 * float(geom.D_DVin), "D_DVout": 1.43}
+
+    monkeypatch.setattr(mesh_mod, "calibrated", lambda comm, g: (g, None))
+    monkeypatch.setattr(unloaded, "loaded_ratios", ratios)
+    p = DesignPressures(9.8 * MMHG, 9.6 * MMHG, 7.4 * MMHG)
+    root = (-1.2 + math.sqrt(1.2 ** 2 + 4 * 0.33 * 1.6)) / (2 * 0.33)
+    runs = {u: unloaded.unload(MPI.COMM_WORLD, 2, 1, p, rtol=1e-6, max_iter=20, update=u) for u in ("plain", "secant")}
+    for rep in runs.values():
+        assert rep.converged and rep.D0_mm["D_DVin"] == pytest.approx(root, rel=5e-6)
+        assert rep.D0_mm["D_IUV"] == pytest.approx(6.1 / 1.47, rel=1e-12)
+    assert runs["secant"].iterations <= runs["plain"].iterations - 3
+    with pytest.raises(InputError, match="update 'newton'"):
+        unloaded.next_diameters(runs["plain"].history, {k: 1.0 for k in unloaded.DIAMETERS}, "newton")

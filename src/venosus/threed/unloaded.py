@@ -10,6 +10,10 @@ Table 8.4's, by the fixed point
 
     D0_{k+1} = D_target / ratio(D0_k),
 
+(the plain update; from the second iteration on, each diameter takes the secant step on
+``loaded(D0) = D_target`` through its last two iterations instead, where that slope is positive and
+the step stays within a factor 2 of the plain one: the loaded DV inlet depends on its own ``D0``, so
+the plain update only contracts by about 0.23 per iteration there),
 ``ratio`` the loaded-over-initial diameter of the static analysis of ``D0_k`` (the isthmus calibrated to
 ``D0_DVin``, the wall of :func:`venosus.threed.wall_static.bifurcation_wall` stretched by its end
 displacements, then loaded in turn to ``P_DV``, ``P_LPV`` and ``P_IUV``, uniform in the lumen): the DV
@@ -119,14 +123,42 @@ def loaded_ratios(comm, geom, grid, pressures: DesignPressures, log=None) -> dic
     return out
 
 
+def next_diameters(history: list, target: dict, update: str = "secant") -> dict[str, float]:
+    """The next ``D0`` (mm) from the iterations so far (each ``{"D0_mm", "ratio", "loaded_mm"}``): the
+    plain update ``D_target / ratio`` of the last, or (``update="secant"``, with two iterations or
+    more) the safeguarded secant step of the module docstring, per diameter."""
+    if update not in ("secant", "plain"):
+        raise InputError(f"unloaded geometry: update {update!r}, expected 'secant' or 'plain'")
+    last = history[-1]
+    out = {k: target[k] / float(last["ratio"][k]) for k in DIAMETERS}
+    if update == "plain" or len(history) < 2:
+        return out
+    prev = history[-2]
+    if not all(isinstance(h.get(key), dict) for h in (prev, last) for key in ("D0_mm", "loaded_mm")):
+        return out  # a hand-made record without the diameters: the plain update
+    for k in DIAMETERS:
+        d0, d1 = float(prev["D0_mm"][k]), float(last["D0_mm"][k])
+        l0, l1 = float(prev["loaded_mm"][k]), float(last["loaded_mm"][k])
+        if abs(d1 - d0) <= 1e-9 * abs(d1):
+            continue
+        slope = (l1 - l0) / (d1 - d0)
+        if not (np.isfinite(slope) and slope > 0.0):
+            continue
+        step = d1 - (l1 - target[k]) / slope
+        if 0.5 * out[k] <= step <= 2.0 * out[k]:
+            out[k] = step
+    return out
+
+
 def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: dict | None = None,
            rtol: float = 2e-3, max_iter: int = 8, log=None, dv_cells: float = 0.0,
-           resume: list | None = None, on_iteration=None) -> UnloadReport:
+           resume: list | None = None, on_iteration=None, update: str = "secant") -> UnloadReport:
     """The initial diameters of ``case`` on ``grid`` (see the module docstring); raises
     :class:`ConvergenceError` (with the iterations so far in ``partial``) when ``max_iter`` is reached.
 
     ``resume``: the ``history`` of an earlier run of the same problem; the fixed point goes on from its
-    last iteration's ratios (its iterations count towards ``max_iter``). ``on_iteration(history)`` is
+    last iterations (they count towards ``max_iter``). ``update``: ``"secant"`` or ``"plain"``
+    (:func:`next_diameters`). ``on_iteration(history)`` is
     called after every iteration (so that a stopped run keeps what it computed)."""
     from venosus.threed import mesh as mesh_mod
     from venosus.threed.geometry import Bifurcation
@@ -150,7 +182,11 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
         if residual < rtol:
             D0 = {k: float(last["D0_mm"][k]) for k in DIAMETERS}
             return UnloadReport(dict(D0, **notch(D0)), True, len(history), residual, history)
-        D0 = {k: target[k] / ratio[k] for k in DIAMETERS}
+        try:
+            D0 = next_diameters(history, target, update)
+        except (KeyError, TypeError, ValueError):
+            raise InputError("unloaded geometry: the history to resume from needs 'D0_mm' and 'loaded_mm' ("
+                             + ", ".join(DIAMETERS) + ") in its iterations") from None
 
 
     for it in range(len(history) + 1, max_iter + 1):
@@ -163,9 +199,10 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
             failed.partial = history
             raise failed from None
         loaded = {k: D0[k] * ratio[k] for k in DIAMETERS}
-        new = {k: target[k] / ratio[k] for k in DIAMETERS}
+        history.append({"D0_mm": dict(D0, **notch(D0)), "ratio": ratio, "loaded_mm": loaded})
+        new = next_diameters(history, target, update)
         residual = max(abs(new[k] / D0[k] - 1) for k in DIAMETERS)
-        history.append({"D0_mm": dict(D0, **notch(D0)), "ratio": ratio, "loaded_mm": loaded, "change": residual})
+        history[-1]["change"] = residual
         if on_iteration is not None:
             on_iteration(history)
         if log is not None:

@@ -37,6 +37,7 @@ DOLFINx is imported inside functions only.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -141,7 +142,7 @@ class StaticWall:
     thickness: float
     config: SolidConfig = field(default_factory=SolidConfig)
     reports: list = field(default_factory=list)
-    log: object = None  #: callable(str) told of every halved load increment (None: silent)
+    log: object = None  #: callable(str) told of every load increment, converged or halved (None: silent)
     _increment: float = field(default=0.0, init=False, repr=False)  # Pa: where the next load starts
 
     def __post_init__(self):
@@ -231,10 +232,14 @@ class StaticWall:
             saved = self.w.x.array.copy()
             self.P.value = P0 + (done + step) * (P_target - P0)
             self.s.value = s0 + (done + step) * (s_target - s0)
+            t0 = time.perf_counter()
             ok, its, res = self._newton()
             if ok:
                 done, cuts = done + step, 0
                 self.record(its, res)
+                if self.log is not None:
+                    self.log(f"  wall solid: P = {float(self.P.value):.1f} Pa, end displacement fraction "
+                             f"{float(self.s.value):.2f}: {its} Newton iterations, {time.perf_counter() - t0:.0f} s")
                 frac = 2 * step if its <= cfg.fast_iterations else step
             else:
                 self.w.x.array[:] = saved

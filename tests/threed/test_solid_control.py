@@ -114,3 +114,15 @@ def test_a_displacement_controlled_failure_raises_with_the_steps_reached():
 def test_an_unknown_control_is_refused():
     with pytest.raises(InputError, match="control"):
         SolidConfig(control="arc")
+
+
+def test_close_destroys_the_walls_petsc_objects_at_once():
+    """``StaticWall.close`` destroys the solve's PETSc objects and the control's, on the spot (a
+    collective destroy left to the garbage collector deadlocked two ranks in dv unload)."""
+    wall, _ = _wall(SolidConfig(control="displacement"))
+    wall.load(2 * MMHG)
+    control = wall._control
+    assert control is not None and control.ksp.handle != 0
+    wall.close()
+    assert wall._control is None and control.ksp.handle == 0 and control.g.handle == 0
+    assert wall.problem.solver.handle == 0 and wall.problem.A.handle == 0

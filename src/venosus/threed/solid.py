@@ -197,6 +197,19 @@ class StaticWall:
         self._rings = {e.name: _ring_dofs(self, e) for e in self.ends}
         self._control = None  # the DisplacementControl, made at its first use
 
+    def close(self) -> None:
+        """Destroy the PETSc objects of the solve now, on every rank together. Left to the garbage
+        collector, they are destroyed when a rank happens to collect, and a PETSc destroy is collective:
+        measured under ``mpirun -n 2`` (``dv unload``), rank 0 collected the last iteration's wall while
+        compiling the next one's forms, and waited there for rank 1, which waited for the compiler."""
+        if self._control is not None:
+            self._control.close()
+            self._control = None
+        p = self.problem
+        for obj in (p.solver, p.A, p.P_mat, p.b, p.x):
+            if obj is not None:
+                obj.destroy()
+
     def record(self, iterations: int, residual: float) -> None:
         """Book a converged load step at the current pressure and stretch."""
         self.reports.append(NewtonReport(float(self.P.value), float(self.s.value), int(iterations), float(residual)))
@@ -339,17 +352,27 @@ def penalty_modulus(wall) -> float:
 
 def end_penalty(mesh, ends, beta, s, u, v, ds):
     """The end constraints of Sec. 8.2.2 by penalty, ``sum_e int beta [(u.n - s dL)(v.n) +
-    (u.e_theta)(v.e_theta)] dA`` (``s`` the fraction of the end displacements applied)."""
+    (u.e_theta)(v.e_theta)] dA`` (``s`` the fraction of the end displacements applied).
+
+    The penalty, the frames and ``dL`` enter as constants, not literals, so that the compiled form is
+    the same for every geometry with these face tags and is compiled once (with literals, each new
+    geometry of ``dv unload``'s iterations was a new form for the compiler)."""
     import ufl
+    from dolfinx import fem
+
+    def const(value):
+        return fem.Constant(mesh, np.asarray(value, dtype=float))
 
     X = ufl.SpatialCoordinate(mesh)
+    b = const(beta)
     constraint = 0
     for e in ends:
-        n, c = ufl.as_vector(e.normal), ufl.as_vector(e.centre)
+        n, c = const(e.normal), const(e.centre)
+        eps2, dL = const((1e-6 * e.radius) ** 2), const(e.dL)
         rvec = (X - c) - ufl.dot(X - c, n) * n
-        et = ufl.cross(n, rvec) / ufl.sqrt(ufl.dot(rvec, rvec) + (1e-6 * e.radius) ** 2)
-        constraint += beta * ((ufl.dot(u, n) - s * e.dL) * ufl.dot(v, n)
-                              + ufl.dot(u, et) * ufl.dot(v, et)) * ds(e.tag)
+        et = ufl.cross(n, rvec) / ufl.sqrt(ufl.dot(rvec, rvec) + eps2)
+        constraint += b * ((ufl.dot(u, n) - s * dL) * ufl.dot(v, n)
+                           + ufl.dot(u, et) * ufl.dot(v, et)) * ds(e.tag)
     return constraint
 
 

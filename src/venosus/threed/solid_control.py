@@ -78,6 +78,11 @@ class DisplacementControl:
         self.rate = float("nan")  # dc/dP (m/Pa) of the last converged state
         self.increment = 0.0  # m: the control increment the last load ended with (where the next starts)
 
+    def close(self) -> None:
+        """Destroy this control's PETSc objects (see :meth:`venosus.threed.solid.StaticWall.close`)."""
+        for obj in (self.ksp, self.R, self.rP, self.g):
+            obj.destroy()
+
     def control(self) -> float:
         """``c(u)`` of the current state (m)."""
         return self.g.dot(self.wall.w.x.petsc_vec) / self.area

@@ -38,6 +38,7 @@ four initial diameters only, and says by how much.
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -111,15 +112,20 @@ def loaded_ratios(comm, geom, grid, pressures: DesignPressures, log=None) -> dic
         return float(np.sqrt(wall.lumen_area(name) / (np.pi * radii[name] ** 2)))
 
     out = {}
-    for P, faces in ((pressures.P_DV, ("DV",)), (pressures.P_LPV, ("LPV",)), (pressures.P_IUV, ("IUV",))):
-        rep = wall.load(P)
-        if log is not None:
-            log(f"  static wall at {P / MMHG:.2f} mmHg: {rep.iterations} Newton iterations, residual {rep.residual:.1e}")
-        for k in faces:
-            out[{"DV": "D_DVout", "LPV": "D_LPV", "IUV": "D_IUV"}[k]] = face(k)
-    u = wall.w.x.array[np.asarray(umap)].reshape(-1, 3)[inner]
-    d = np.concatenate(comm.allgather(u))
-    out["D_DVin"] = float(np.mean([g.diameter(d) / g.reference for g in gauges.values()]))
+    try:
+        for P, faces in ((pressures.P_DV, ("DV",)), (pressures.P_LPV, ("LPV",)), (pressures.P_IUV, ("IUV",))):
+            rep = wall.load(P)
+            if log is not None:
+                log(f"  static wall at {P / MMHG:.2f} mmHg: {rep.iterations} Newton iterations, residual {rep.residual:.1e}")
+            for k in faces:
+                out[{"DV": "D_DVout", "LPV": "D_LPV", "IUV": "D_IUV"}[k]] = face(k)
+        u = wall.w.x.array[np.asarray(umap)].reshape(-1, 3)[inner]
+        d = np.concatenate(comm.allgather(u))
+        out["D_DVin"] = float(np.mean([g.diameter(d) / g.reference for g in gauges.values()]))
+    finally:  # every rank here together: the wall's PETSc objects go now (StaticWall.close), then the rest
+        wall.close()
+        del wall
+        gc.collect()
     return out
 
 

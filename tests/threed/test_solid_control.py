@@ -126,3 +126,31 @@ def test_close_destroys_the_walls_petsc_objects_at_once():
     wall.close()
     assert wall._control is None and control.ksp.handle == 0 and control.g.handle == 0
     assert wall.problem.solver.handle == 0 and wall.problem.A.handle == 0
+
+
+def test_a_landing_whose_solve_fails_moves_towards_the_current_state(monkeypatch):
+    """The landing's first control value fails (a stand-in for the NaN residual met in dv fsi's
+    quasi-static start): it is moved halfway towards the current state and the load still lands on the
+    tube model's radius; the retry is logged."""
+    from venosus.threed import solid_control
+
+    wall, material = _wall(SolidConfig(control="displacement"), lambda_z=1.1)
+    real, calls = solid_control.DisplacementControl.solve, {"landing": 0}
+
+    def solve(self, target):
+        import inspect
+
+        if inspect.stack()[1].function == "_land":
+            calls["landing"] += 1
+            if calls["landing"] == 1:
+                raise ConvergenceError("stand-in failure", iterations=3, residual=float("nan"))
+        return real(self, target)
+
+    monkeypatch.setattr(solid_control.DisplacementControl, "solve", solve)
+    told = []
+    wall.log = told.append
+    P = 20 * MMHG
+    wall.load(P)
+    exact = float(inflate(material, TubeGeometry.from_thickness(RI, H), 1.1, np.array([P])).ri[0])
+    assert calls["landing"] >= 2 and any("landing: the control" in m for m in told)
+    assert wall.inner_radius("end") == pytest.approx(exact, rel=RTOL)

@@ -199,8 +199,11 @@ class DisplacementControl:
     def _land(self, P_target: float, c_low: float, high: tuple) -> None:
         """The state at ``P_target`` between the control ``c_low`` (a state below the target) and
         ``high`` (c, P; the current state, above it): Newton on ``log P(c) = log P_target`` with the
-        path's slope of the current state, bisection where it would leave the bracket; then a
-        pressure-controlled Newton from the state within ``LANDING_RTOL`` of the target onto it."""
+        path's slope of the current state, bisection where it would leave the bracket; a control value
+        whose solve fails is moved halfway towards the current state (``max_cuts`` times at most); then
+        a pressure-controlled Newton from the state within ``LANDING_RTOL`` of the target onto it
+        (measured: in dv fsi's quasi-static start a landing's first guess gave a NaN residual, which
+        ended the run)."""
         wall = self.wall
         lo, hi = c_low, high[0]
         c, P = high
@@ -210,7 +213,16 @@ class DisplacementControl:
             # Newton on log P(c) (the wall's pressure grows about exponentially with the control)
             guess = c + np.log(P_target / P) * P * self.rate if self.rate > 0.0 and P > 0.0 else np.nan
             c = guess if lo < guess < hi else 0.5 * (lo + hi)
-            P = self.solve(c).pressure
+            for cut in range(wall.config.max_cuts + 1):
+                try:
+                    P = self.solve(c).pressure
+                    break
+                except ConvergenceError as err:
+                    self._tell(f"landing: the control {c * 1e3:.4f} mm failed ({err.iterations} iterations); "
+                               f"halfway towards the current state")
+                    if cut == wall.config.max_cuts:
+                        raise
+                    c = 0.5 * (c + self.control())
             if P < P_target:
                 lo = c
             else:
@@ -219,9 +231,13 @@ class DisplacementControl:
             raise ConvergenceError(f"wall solid: the landing on P = {P_target:.1f} Pa did not come within "
                                    f"{LANDING_RTOL:g} of it in {LANDING_STEPS} control steps (P = {P:.1f} Pa)",
                                    iterations=LANDING_STEPS, residual=abs(P - P_target))
+        saved, P_state = wall.w.x.array.copy(), float(wall.P.value)
         wall.P.value = P_target
         ok, its, res = wall._newton()
-        if not ok:
+        if not ok:  # the state within LANDING_RTOL is kept
+            wall.w.x.array[:] = saved
+            wall.w.x.scatter_forward()
+            wall.P.value = P_state
             raise ConvergenceError(f"wall solid: the landing on P = {P_target:.1f} Pa did not converge "
                                    f"({its} iterations, residual {res:.3g})", iterations=its, residual=res)
         wall.record(its, res)

@@ -154,3 +154,52 @@ def test_a_landing_whose_solve_fails_moves_towards_the_current_state(monkeypatch
     exact = float(inflate(material, TubeGeometry.from_thickness(RI, H), 1.1, np.array([P])).ri[0])
     assert calls["landing"] >= 2 and any("landing: the control" in m for m in told)
     assert wall.inner_radius("end") == pytest.approx(exact, rel=RTOL)
+
+
+def _field(wall, P0, gradient):
+    """A P1 lumen pressure P0 + gradient * z (Pa) on the wall's mesh (the tube's axis is z)."""
+    from dolfinx import fem
+
+    f = fem.Function(fem.functionspace(wall.mesh, ("Lagrange", 1)))
+    f.interpolate(lambda x: P0 + gradient * x[2])
+    return f
+
+
+def test_a_non_uniform_pressure_goes_in_halved_increments_and_ends_where_one_step_does(monkeypatch):
+    """``load_field``: the change of the non-uniform part first, halved on failure. With the first
+    Newton solve of that change made to fail, it goes in halves and ends in the state that one step
+    reaches (the same equilibrium, to the Newton tolerance); with every solve of it failing, a one-line
+    error names the non-uniform pressure and the field is left as it was."""
+    from venosus.threed.solid import StaticWall
+
+    P0, grad = 5 * MMHG, 2e5  # Pa, Pa/m: about 60 Pa over the tube
+    ref, _ = _wall(SolidConfig())
+    ref.load(P0)
+    ref.load_field(_field(ref, P0, grad))
+    wall, _ = _wall(SolidConfig())
+    wall.load(P0)
+    real, seen = StaticWall._newton, {"n": 0}
+
+    def failing_once(self):
+        import inspect
+
+        if inspect.stack()[1].function == "_field_go":
+            seen["n"] += 1
+            if seen["n"] == 1:
+                return False, 30, 1.0
+        return real(self)
+
+    monkeypatch.setattr(StaticWall, "_newton", failing_once)
+    told = []
+    wall.log = told.append
+    wall.load_field(_field(wall, P0, grad))
+    assert seen["n"] >= 3 and any("non-uniform pressure 0.500 of its change" in m for m in told)
+    x, y = wall.w.sub(0).collapse().x.array, ref.w.sub(0).collapse().x.array
+    assert np.linalg.norm(x - y) <= 1e-6 * np.linalg.norm(y)
+    assert float(wall.P.value) == pytest.approx(float(ref.P.value), rel=1e-12)
+
+    monkeypatch.setattr(StaticWall, "_newton", lambda self: (False, 30, 1.0))
+    before = wall.P_field.x.array.copy()
+    with pytest.raises(ConvergenceError, match="non-uniform lumen pressure"):
+        wall.load_field(_field(wall, P0, -grad))
+    assert np.array_equal(wall.P_field.x.array, before)

@@ -165,11 +165,12 @@ def _field(wall, P0, gradient):
     return f
 
 
-def test_a_non_uniform_pressure_goes_in_halved_increments_and_ends_where_one_step_does(monkeypatch):
-    """``load_field``: the change of the non-uniform part first, halved on failure. With the first
-    Newton solve of that change made to fail, it goes in halves and ends in the state that one step
-    reaches (the same equilibrium, to the Newton tolerance); with every solve of it failing, a one-line
-    error names the non-uniform pressure and the field is left as it was."""
+def test_a_pressure_field_that_fails_at_once_goes_along_the_proportional_path(monkeypatch):
+    """``load_field``: the non-uniform part at once and the mean in increments; should that fail, from
+    the state before along ``P_old(x) + t (P_new(x) - P_old(x))``, halved on failure. With the first way
+    made to fail, and the first Newton solve of the second too, the field goes in halves and ends in the
+    state that the first way reaches (the same equilibrium, to the Newton tolerance); with every solve
+    failing, a one-line error names the proportional path and the load is left as it was."""
     from venosus.threed.solid import StaticWall
 
     P0, grad = 5 * MMHG, 2e5  # Pa, Pa/m: about 60 Pa over the tube
@@ -178,28 +179,39 @@ def test_a_non_uniform_pressure_goes_in_halved_increments_and_ends_where_one_ste
     ref.load_field(_field(ref, P0, grad))
     wall, _ = _wall(SolidConfig())
     wall.load(P0)
-    real, seen = StaticWall._newton, {"n": 0}
+    real_go, real_newton, seen = StaticWall._go, StaticWall._newton, {"go": 0, "newton": 0}
 
-    def failing_once(self):
+    def go_failing_once(self, P, s):
+        seen["go"] += 1
+        if seen["go"] == 1:
+            raise ConvergenceError("stand-in failure", iterations=30, residual=1.0)
+        return real_go(self, P, s)
+
+    def newton_failing_once(self):
         import inspect
 
-        if inspect.stack()[1].function == "_field_go":
-            seen["n"] += 1
-            if seen["n"] == 1:
+        if inspect.stack()[1].function == "_proportional":
+            seen["newton"] += 1
+            if seen["newton"] == 1:
                 return False, 30, 1.0
-        return real(self)
+        return real_newton(self)
 
-    monkeypatch.setattr(StaticWall, "_newton", failing_once)
+    monkeypatch.setattr(StaticWall, "_go", go_failing_once)
+    monkeypatch.setattr(StaticWall, "_newton", newton_failing_once)
     told = []
     wall.log = told.append
     wall.load_field(_field(wall, P0, grad))
-    assert seen["n"] >= 3 and any("non-uniform pressure 0.500 of its change" in m for m in told)
+    assert seen["newton"] >= 3 and any("proportional path 0.500" in m for m in told)
     x, y = wall.w.sub(0).collapse().x.array, ref.w.sub(0).collapse().x.array
     assert np.linalg.norm(x - y) <= 1e-6 * np.linalg.norm(y)
     assert float(wall.P.value) == pytest.approx(float(ref.P.value), rel=1e-12)
 
+    def go_failing(self, P, s):
+        raise ConvergenceError("stand-in failure", iterations=30, residual=1.0)
+
+    monkeypatch.setattr(StaticWall, "_go", go_failing)
     monkeypatch.setattr(StaticWall, "_newton", lambda self: (False, 30, 1.0))
-    before = wall.P_field.x.array.copy()
-    with pytest.raises(ConvergenceError, match="non-uniform lumen pressure"):
-        wall.load_field(_field(wall, P0, -grad))
-    assert np.array_equal(wall.P_field.x.array, before)
+    before, P_before = wall.P_field.x.array.copy(), float(wall.P.value)
+    with pytest.raises(ConvergenceError, match="proportional path"):
+        wall.load_field(_field(wall, 2 * P0, -grad))
+    assert np.array_equal(wall.P_field.x.array, before) and float(wall.P.value) == P_before

@@ -302,56 +302,66 @@ class StaticWall:
 
     def load_field(self, pressure) -> NewtonReport:
         """Bring the lumen pressure to the P1 field ``pressure`` (a DOLFINx Function on this mesh, Pa)
-        from the current state: first the change of its non-uniform part (the field less its mean over
-        the lumen surface) at the current mean, in increments (the whole change first, halved on
-        failure, doubled after an easy one), then its mean in the increments of :meth:`load`. (Measured:
-        in dv fsi's quasi-static start on the unloaded geometry, the non-uniform part of the second
-        load step at once stalled Newton at 1.9e-5, and every displacement-controlled step from that
-        unbalanced state diverged.)"""
+        from the current state: its non-uniform part (the field less its mean over the lumen surface) at
+        once and its mean in the increments of :meth:`load`; should that fail, from the state before,
+        along the proportional path ``P(x) = P_old(x) + t (P_new(x) - P_old(x))`` in increments of ``t``
+        (the whole change first, halved on failure, doubled after an easy one). (Measured: in dv fsi's
+        quasi-static start on the unloaded geometry, the second load step's non-uniform part, larger
+        than the mean, stalled Newton at 1.9e-5 at once, and every displacement-controlled step from
+        that unbalanced state diverged; the non-uniform part alone at the old mean is no better, as it
+        puts a negative pressure on part of the wall.)"""
         import ufl
         from dolfinx import fem
 
         ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.facet_tags)
         comm = self.mesh.comm
         area = comm.allreduce(fem.assemble_scalar(fem.form(1.0 * ds(self.inner))))
-        old = self.P_field.x.array.copy()
+        saved, old_mean, old = self.w.x.array.copy(), float(self.P.value), self.P_field.x.array.copy()
+        n_reports = len(self.reports)
         self.P_field.interpolate(pressure)
         mean = comm.allreduce(fem.assemble_scalar(fem.form(self.P_field * ds(self.inner)))) / area
         new = self.P_field.x.array - mean
-        self._field_go(old, new)
-        return self.load(mean)
+        self.P_field.x.array[:] = new
+        try:
+            return self.load(mean)
+        except ConvergenceError as err:
+            if self.log is not None:
+                self.log(f"  wall solid: {err}; from the state before along the proportional path")
+        self.w.x.array[:] = saved
+        self.w.x.scatter_forward()
+        del self.reports[n_reports:]
+        self._proportional(old_mean, old, mean, new)
+        return self.reports[-1]
 
-    def _field_go(self, old: np.ndarray, new: np.ndarray) -> None:
-        """The non-uniform pressure from ``old`` to ``new`` (P1 arrays) at the current mean pressure."""
-        cfg, change = self.config, new - old
-        scale = self.mesh.comm.allreduce(float(np.max(np.abs(change), initial=0.0)), op=_max_op())
-        if scale == 0.0:
-            self.P_field.x.array[:] = new
-            return
+    def _proportional(self, m0: float, f0: np.ndarray, m1: float, f1: np.ndarray) -> None:
+        """The lumen pressure from ``m0 + f0`` to ``m1 + f1`` (mean, Pa, and P1 non-uniform part) along
+        the straight path, in increments of its parameter (see :meth:`load_field`)."""
+        cfg = self.config
         done, frac, cuts = 0.0, 1.0, 0
         while done < 1.0 - 1e-12:
             step = min(frac, 1.0 - done)
             saved = self.w.x.array.copy()
-            self.P_field.x.array[:] = old + (done + step) * change
+            t = done + step
+            self.P.value, self.P_field.x.array[:] = m0 + t * (m1 - m0), f0 + t * (f1 - f0)
             t0 = time.perf_counter()
             ok, its, res = self._newton()
             if ok:
-                done, cuts = done + step, 0
+                done, cuts = t, 0
                 self.record(its, res)
                 if self.log is not None:
-                    self.log(f"  wall solid: non-uniform pressure {done:.3f} of its change ({scale:.1f} Pa at "
-                             f"most): {its} Newton iterations, {time.perf_counter() - t0:.0f} s")
+                    self.log(f"  wall solid: proportional path {done:.3f}: {its} Newton iterations, "
+                             f"{time.perf_counter() - t0:.0f} s")
                 frac = 2 * step if its <= cfg.fast_iterations else step
                 continue
             self.w.x.array[:] = saved
             self.w.x.scatter_forward()
             cuts += 1
             if cuts > cfg.max_cuts:
-                self.P_field.x.array[:] = old + done * change
+                self.P.value, self.P_field.x.array[:] = m0 + done * (m1 - m0), f0 + done * (f1 - f0)
                 err = ConvergenceError(
-                    f"wall solid: Newton failed on the non-uniform lumen pressure ({done:.3f} of its change of "
-                    f"{scale:.1f} Pa at most applied) after {cfg.max_cuts} halvings in a row (last: {its} "
-                    f"iterations, residual {res:.3g})", iterations=its, residual=res)
+                    f"wall solid: Newton failed on the proportional path to the lumen pressure field at {done:.3f} "
+                    f"of it after {cfg.max_cuts} halvings in a row (last: {its} iterations, residual {res:.3g})",
+                    iterations=its, residual=res)
                 err.partial = list(self.reports)
                 raise err
             frac = step / 2
@@ -375,12 +385,6 @@ class StaticWall:
         d = self._deformed_ring(name) - c
         d -= np.outer(d @ n, n)
         return float(np.mean(np.linalg.norm(d, axis=1)))
-
-
-def _max_op():
-    from mpi4py import MPI
-
-    return MPI.MAX
 
 
 def follower_load(mesh, P, F, v, ds_inner):

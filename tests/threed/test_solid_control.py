@@ -205,6 +205,10 @@ def test_a_pressure_field_that_fails_at_once_goes_along_the_proportional_path(mo
     x, y = wall.w.sub(0).collapse().x.array, ref.w.sub(0).collapse().x.array
     assert np.linalg.norm(x - y) <= 1e-6 * np.linalg.norm(y)
     assert float(wall.P.value) == pytest.approx(float(ref.P.value), rel=1e-12)
+    # the next field of this wall goes along the proportional path at once (the first way not tried)
+    calls_before, told[:] = seen["go"], []
+    wall.load_field(_field(wall, 1.2 * P0, grad))
+    assert seen["go"] == calls_before and any("proportional path 1.000" in m for m in told)
 
     def go_failing(self, P, s):
         raise ConvergenceError("stand-in failure", iterations=30, residual=1.0)
@@ -214,4 +218,5 @@ def test_a_pressure_field_that_fails_at_once_goes_along_the_proportional_path(mo
     before, P_before = wall.P_field.x.array.copy(), float(wall.P.value)
     with pytest.raises(ConvergenceError, match="proportional path"):
         wall.load_field(_field(wall, 2 * P0, -grad))
+    assert wall._proportional_first
     assert np.array_equal(wall.P_field.x.array, before) and float(wall.P.value) == P_before

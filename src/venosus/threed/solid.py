@@ -144,6 +144,7 @@ class StaticWall:
     reports: list = field(default_factory=list)
     log: object = None  #: callable(str) told of every load increment, converged or halved (None: silent)
     _increment: float = field(default=0.0, init=False, repr=False)  # Pa: where the next load starts
+    _proportional_first: bool = field(default=False, init=False, repr=False)  # load_field's way (see there)
 
     def __post_init__(self):
         import mpi4py  # noqa: F401
@@ -309,7 +310,9 @@ class StaticWall:
         quasi-static start on the unloaded geometry, the second load step's non-uniform part, larger
         than the mean, stalled Newton at 1.9e-5 at once, and every displacement-controlled step from
         that unbalanced state diverged; the non-uniform part alone at the old mean is no better, as it
-        puts a negative pressure on part of the wall.)"""
+        puts a negative pressure on part of the wall, and the proportional path then took the whole change
+        in 7 Newton iterations, where the failed way had cost about 5 minutes: so once the proportional
+        path has been needed, the later fields of the same wall take it at once.)"""
         import ufl
         from dolfinx import fem
 
@@ -322,11 +325,13 @@ class StaticWall:
         mean = comm.allreduce(fem.assemble_scalar(fem.form(self.P_field * ds(self.inner)))) / area
         new = self.P_field.x.array - mean
         self.P_field.x.array[:] = new
-        try:
-            return self.load(mean)
-        except ConvergenceError as err:
-            if self.log is not None:
-                self.log(f"  wall solid: {err}; from the state before along the proportional path")
+        if not self._proportional_first:
+            try:
+                return self.load(mean)
+            except ConvergenceError as err:
+                if self.log is not None:
+                    self.log(f"  wall solid: {err}; from the state before along the proportional path")
+            self._proportional_first = True  # the later fields of this wall go that way at once
         self.w.x.array[:] = saved
         self.w.x.scatter_forward()
         del self.reports[n_reports:]

@@ -13,7 +13,7 @@ Table 8.4's, by the fixed point
 (the plain update; from the second iteration on, each diameter takes the secant step on
 ``loaded(D0) = D_target`` through its last two iterations instead, where that slope is positive and
 the step stays within a factor 2 of the plain one: the loaded DV inlet depends on its own ``D0``, so
-the plain update only contracts by about 0.23 per iteration there),
+the plain update only contracts by about 0.24 per iteration there),
 ``ratio`` the loaded-over-initial diameter of the static analysis of ``D0_k`` (the isthmus calibrated to
 ``D0_DVin``, the wall of :func:`venosus.threed.wall_static.bifurcation_wall` stretched by its end
 displacements, then loaded in turn to ``P_DV``, ``P_LPV`` and ``P_IUV``, uniform in the lumen): the DV

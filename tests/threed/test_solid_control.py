@@ -220,3 +220,36 @@ def test_a_pressure_field_that_fails_at_once_goes_along_the_proportional_path(mo
         wall.load_field(_field(wall, 2 * P0, -grad))
     assert wall._proportional_first
     assert np.array_equal(wall.P_field.x.array, before) and float(wall.P.value) == P_before
+
+
+def test_a_rise_below_the_landing_tolerance_is_a_pressure_newton_not_control_steps():
+    """A rising load smaller than ``LANDING_RTOL`` of its target goes straight to the pressure-controlled
+    Newton (no control step), and ends at the tube model's radius (dv fsi's quasi-static start met such a
+    rise at full load: its control steps were met before any iteration and did not move the pressure)."""
+    from venosus.threed.solid_control import LANDING_RTOL
+
+    P = 10 * MMHG
+    wall, material = _wall(SolidConfig(control="displacement"), lambda_z=1.1)
+    wall.load(P)
+    steps = len(wall._control.steps)
+    target = P * (1 + 0.1 * LANDING_RTOL)
+    wall.load(target)
+    assert len(wall._control.steps) == steps
+    assert wall.reports[-1].pressure == pytest.approx(target, rel=1e-12)
+    exact = float(inflate(material, TubeGeometry.from_thickness(RI, H), 1.1, np.array([target])).ri[0])
+    assert wall.inner_radius("end") == pytest.approx(exact, rel=RTOL)
+
+
+def test_a_stalled_displacement_controlled_load_raises(monkeypatch):
+    """A control step that converges without moving the pressure (a stand-in for the stall) cannot loop
+    for ever: after ``MAX_CONTROL_STEPS`` the load raises a one-line error naming the pressures."""
+    from venosus.threed import solid_control
+
+    wall, _ = _wall(SolidConfig(control="displacement"), lambda_z=1.1)
+    wall.load(2 * MMHG)
+    P_now = float(wall.P.value)
+    monkeypatch.setattr(solid_control.DisplacementControl, "solve",
+                        lambda self, c: solid_control.ControlStep(c, P_now, 0, 0.0))
+    monkeypatch.setattr(solid_control, "MAX_CONTROL_STEPS", 5)
+    with pytest.raises(ConvergenceError, match=r"stalled at P = .* Pa after 5 control steps"):
+        wall.load(4 * MMHG)

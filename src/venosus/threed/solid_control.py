@@ -37,6 +37,8 @@ LANDING_RTOL = 1e-3
 OVERSHOOT = 1.5
 #: and at most this fraction of the thinnest wall (the tangent of a soft wall predicts far too much)
 MAX_STEP = 0.5
+#: control steps of one load before it gives up (a load that many steps long has stalled)
+MAX_CONTROL_STEPS = 200
 
 
 @dataclass(frozen=True)
@@ -167,8 +169,14 @@ class DisplacementControl:
                                    f"{float(wall.P.value):.1f} Pa (dc/dP {rate:.3g} m/Pa)", iterations=0,
                                    residual=float("nan"))
         dc, cuts = max(rate * first, self.increment), 0
-        while True:
+        for _ in range(MAX_CONTROL_STEPS):
             P_below, c_below = float(wall.P.value), self.control()
+            if P_target - P_below <= LANDING_RTOL * abs(P_target):
+                # the pressure left is below what a control step resolves (a control value that close
+                # is met before any iteration, and the pressure does not move: measured in dv fsi's
+                # quasi-static start, 88 steps of 0.46 pm at P = 1369.6 Pa before the run was killed)
+                self._finish(P_target)
+                return
             dc = min(dc, MAX_STEP * wall.thickness)
             dc = min(dc, OVERSHOOT * self.rate * (P_target - P_below)) if self.rate > 0.0 else dc
             t0 = time.perf_counter()
@@ -191,6 +199,9 @@ class DisplacementControl:
                 self._land(P_target, c_below, (step.control, step.pressure))
                 return
             dc = 2 * dc if step.iterations <= cfg.fast_iterations else dc
+        raise ConvergenceError(f"wall solid: the displacement-controlled load to P = {P_target:.1f} Pa stalled at "
+                               f"P = {float(wall.P.value):.1f} Pa after {MAX_CONTROL_STEPS} control steps",
+                               iterations=MAX_CONTROL_STEPS, residual=abs(P_target - float(wall.P.value)))
 
     def _tell(self, message: str) -> None:
         if self.wall.log is not None:
@@ -231,6 +242,12 @@ class DisplacementControl:
             raise ConvergenceError(f"wall solid: the landing on P = {P_target:.1f} Pa did not come within "
                                    f"{LANDING_RTOL:g} of it in {LANDING_STEPS} control steps (P = {P:.1f} Pa)",
                                    iterations=LANDING_STEPS, residual=abs(P - P_target))
+        self._finish(P_target)
+
+    def _finish(self, P_target: float) -> None:
+        """A pressure-controlled Newton from the current state (within ``LANDING_RTOL`` of
+        ``P_target``) onto ``P_target``; on failure the state is kept and the error raised."""
+        wall = self.wall
         saved, P_state = wall.w.x.array.copy(), float(wall.P.value)
         wall.P.value = P_target
         ok, its, res = wall._newton()

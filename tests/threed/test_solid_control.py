@@ -190,7 +190,7 @@ def test_a_pressure_field_that_fails_at_once_goes_along_the_proportional_path(mo
     def newton_failing_once(self):
         import inspect
 
-        if inspect.stack()[1].function == "_proportional":
+        if "_proportional" in [f.function for f in inspect.stack()[1:4]]:  # (through solid_increments.walk)
             seen["newton"] += 1
             if seen["newton"] == 1:
                 return False, 30, 1.0

@@ -1,4 +1,5 @@
-"""The static wall's automatic load incrementation (``StaticWall._go``), on a stand-in for the Newton solve
+"""The static wall's automatic load incrementation (``venosus.threed.solid_increments.walk`` as
+``StaticWall._go`` drives it), on a stand-in for the Newton solve
 whose convergence radius is known: no DOLFINx needed."""
 
 from dataclasses import replace
@@ -22,7 +23,7 @@ class Wall:
     def __init__(self, radius, config, P=0.0):
         self.config, self.radius = replace(config, control="pressure"), radius
         self.P, self.s = SimpleNamespace(value=P), SimpleNamespace(value=0.0)
-        self.w = SimpleNamespace(x=SimpleNamespace(array=np.array([P])))
+        self.w = SimpleNamespace(x=SimpleNamespace(array=np.array([P]), scatter_forward=lambda: None))
         self.reports, self.log, self.tries = [], None, []
         self._increment = 0.0
 
@@ -117,3 +118,20 @@ def test_after_a_halving_the_next_load_starts_with_the_halved_increment():
     wall.go(100.0, 0.0)  # starts with 25
     assert wall.tries[:3] == pytest.approx([50.0, 25.0, 50.0])
     assert increments(wall) == pytest.approx([25.0] * 4)
+
+
+def test_a_walk_handed_over_stops_at_the_last_converged_state_with_the_halved_increment():
+    """``walk`` with a handover after the first failure: it returns at the last converged fraction of
+    the path (hand calculation: radius 30 Pa on a 0 -> 200 Pa path in 50 Pa increments, the first
+    fails), the load set back there, the state restored and the next increment halved."""
+    from venosus.threed.solid_increments import walk
+
+    wall = Wall(30.0, SolidConfig(first_increment=50.0))
+
+    def apply(t):
+        wall.P.value = 200.0 * t
+
+    end = walk(wall, apply, 0.25, told=lambda t, i, s: None, failed=lambda t, i, r: None,
+               error=lambda d, s, i, r: "unreachable", handover=lambda cuts: cuts >= 1)
+    assert end.done == 0.0 and end.frac == pytest.approx(0.125)
+    assert wall.P.value == 0.0 and wall.w.x.array[0] == 0.0 and wall.tries == [50.0]

@@ -37,43 +37,18 @@ DOLFINx is imported inside functions only.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
+from venosus.threed.solid_forms import (LAGGED, PENALTY_FACTOR, WallMaterial, end_penalty,  # noqa: F401
+                                        follower_load, newton_options, penalty_modulus, strain_energy)
+from venosus.threed.solid_increments import walk
 from venosus.units import MMHG
 
-#: penalty of the end constraints, relative to c1_max / H (a choice; its effect is measured in the tests)
-PENALTY_FACTOR = 1e6
 #: the ways a pressure load can be followed (SolidConfig.control)
 CONTROLS = ("auto", "pressure", "displacement")
-
-
-@dataclass(frozen=True)
-class WallMaterial:
-    """``c1, k1`` (Pa) and ``k2`` (-) of Eq. 8.12 (Table 8.2)."""
-
-    c1: float
-    k1: float
-    k2: float
-
-    @classmethod
-    def from_thesis(cls, name: str) -> WallMaterial:
-        """Table 8.2's ``"LPV_IUV"`` or ``"DV"`` row."""
-        from venosus.thesis import INPUTS
-
-        m = INPUTS.material(name)
-        return cls(m.c1_Pa, m.k1_Pa, m.k2)
-
-
-def strain_energy(C, m: WallMaterial):
-    """Eq. 8.12 as a UFL expression of the right Cauchy-Green tensor ``C``."""
-    import ufl
-
-    x = ufl.tr(C) - 3
-    return m.c1 * x + m.k1 / (2 * m.k2) * (ufl.exp(m.k2 * x ** 2) - 1)
 
 
 @dataclass(frozen=True)
@@ -224,56 +199,37 @@ class StaticWall:
         return reason > 0 and np.isfinite(res), int(its), res
 
     def _go(self, P_target: float, s_target: float) -> None:
-        """From the current state to (P_target, s_target) along the straight path, in increments
-        (automatic incrementation): the first at most the pressure increment the last load ended with
-        (``first_increment`` for the first load; a stretch alone: the whole path), doubled after an
-        increment that converged in at most ``fast_iterations`` Newton iterations, halved after one
-        that failed (``max_cuts`` times in a row at most)."""
+        """From the current state to (P_target, s_target) along the straight path, in the increments
+        of :func:`~venosus.threed.solid_increments.walk`: the first at most the pressure increment the
+        last load ended with (``first_increment`` for the first load; a stretch alone: the whole path).
+        A rising pressure load is handed to displacement control as ``SolidConfig.control`` says."""
         cfg = self.config
         P0, s0 = float(self.P.value), float(self.s.value)
         dP = abs(P_target - P0)
         first = self._increment or cfg.first_increment
-        frac = 1.0 if dP == 0.0 else min(1.0, first / dP)
-        done, cuts = 0.0, 0
         rising = P_target > P0 and s_target == s0  # a pressure load that displacement control can follow
-        while done < 1.0 - 1e-12:
-            if rising and (cfg.control == "displacement" or (cfg.control == "auto" and (
-                    cuts >= cfg.displacement_after_cuts or self._control is not None))):
-                self.P.value = P0 + done * (P_target - P0)  # the state's (a failed try set another)
-                self._displacement_controlled(P_target, frac * dP)
-                return
-            step = min(frac, 1.0 - done)
-            saved = self.w.x.array.copy()
-            self.P.value = P0 + (done + step) * (P_target - P0)
-            self.s.value = s0 + (done + step) * (s_target - s0)
-            t0 = time.perf_counter()
-            ok, its, res = self._newton()
-            if ok:
-                done, cuts = done + step, 0
-                self.record(its, res)
-                if self.log is not None:
-                    self.log(f"  wall solid: P = {float(self.P.value):.1f} Pa, end displacement fraction "
-                             f"{float(self.s.value):.2f}: {its} Newton iterations, {time.perf_counter() - t0:.0f} s")
-                frac = 2 * step if its <= cfg.fast_iterations else step
-            else:
-                self.w.x.array[:] = saved
-                cuts += 1
-                if self.log is not None:
-                    self.log(f"  wall solid: Newton did not converge towards P = {float(self.P.value):.1f} Pa "
-                             f"({its} iterations, residual {res:.2e}); halving the load increment")
-                handover = rising and cfg.control == "auto" and cuts >= cfg.displacement_after_cuts
-                if cuts > cfg.max_cuts and not handover:
-                    self.P.value, self.s.value = P0 + done * (P_target - P0), s0 + done * (s_target - s0)
-                    err = ConvergenceError(
-                        f"wall solid: Newton failed at P = {float(self.P.value) + step * (P_target - P0):.1f} "
-                        f"Pa (end displacement fraction {float(self.s.value):.2f}) after {cfg.max_cuts} "
-                        f"halvings of the load increment in a row (last: {its} iterations, residual {res:.3g})",
-                        iterations=its, residual=res)
-                    err.partial = list(self.reports)  # the converged load steps before the failure
-                    raise err
-                frac = step / 2
-            if dP > 0.0:
-                self._increment = frac * dP  # where the next load starts
+
+        def apply(t):
+            self.P.value, self.s.value = P0 + t * (P_target - P0), s0 + t * (s_target - s0)
+
+        def handover(cuts):
+            return rising and (cfg.control == "displacement" or (cfg.control == "auto" and (
+                cuts >= cfg.displacement_after_cuts or self._control is not None)))
+
+        end = walk(self, apply, 1.0 if dP == 0.0 else min(1.0, first / dP), handover=handover,
+                   told=lambda t, its, sec: (f"  wall solid: P = {float(self.P.value):.1f} Pa, end displacement "
+                                             f"fraction {float(self.s.value):.2f}: {its} Newton iterations, {sec:.0f} s"),
+                   failed=lambda t, its, res: (f"  wall solid: Newton did not converge towards P = "
+                                               f"{P0 + t * (P_target - P0):.1f} Pa ({its} iterations, residual "
+                                               f"{res:.2e}); halving the load increment"),
+                   error=lambda done, step, its, res: (
+                       f"wall solid: Newton failed at P = {P0 + (done + step) * (P_target - P0):.1f} Pa (end "
+                       f"displacement fraction {s0 + done * (s_target - s0):.2f}) after {cfg.max_cuts} halvings "
+                       f"of the load increment in a row (last: {its} iterations, residual {res:.3g})"))
+        if dP > 0.0:
+            self._increment = end.frac * dP  # where the next load starts
+        if end.done < 1.0:
+            self._displacement_controlled(P_target, end.frac * dP)
 
     def _displacement_controlled(self, P_target: float, first: float) -> None:
         """The rest of a rising pressure load under displacement control, from the current state
@@ -340,36 +296,17 @@ class StaticWall:
 
     def _proportional(self, m0: float, f0: np.ndarray, m1: float, f1: np.ndarray) -> None:
         """The lumen pressure from ``m0 + f0`` to ``m1 + f1`` (mean, Pa, and P1 non-uniform part) along
-        the straight path, in increments of its parameter (see :meth:`load_field`)."""
-        cfg = self.config
-        done, frac, cuts = 0.0, 1.0, 0
-        while done < 1.0 - 1e-12:
-            step = min(frac, 1.0 - done)
-            saved = self.w.x.array.copy()
-            t = done + step
+        the straight path, in the increments of :func:`~venosus.threed.solid_increments.walk` (the
+        whole path first; see :meth:`load_field`)."""
+        def apply(t):
             self.P.value, self.P_field.x.array[:] = m0 + t * (m1 - m0), f0 + t * (f1 - f0)
-            t0 = time.perf_counter()
-            ok, its, res = self._newton()
-            if ok:
-                done, cuts = t, 0
-                self.record(its, res)
-                if self.log is not None:
-                    self.log(f"  wall solid: proportional path {done:.3f}: {its} Newton iterations, "
-                             f"{time.perf_counter() - t0:.0f} s")
-                frac = 2 * step if its <= cfg.fast_iterations else step
-                continue
-            self.w.x.array[:] = saved
-            self.w.x.scatter_forward()
-            cuts += 1
-            if cuts > cfg.max_cuts:
-                self.P.value, self.P_field.x.array[:] = m0 + done * (m1 - m0), f0 + done * (f1 - f0)
-                err = ConvergenceError(
-                    f"wall solid: Newton failed on the proportional path to the lumen pressure field at {done:.3f} "
-                    f"of it after {cfg.max_cuts} halvings in a row (last: {its} iterations, residual {res:.3g})",
-                    iterations=its, residual=res)
-                err.partial = list(self.reports)
-                raise err
-            frac = step / 2
+
+        walk(self, apply, 1.0,
+             told=lambda t, its, sec: f"  wall solid: proportional path {t:.3f}: {its} Newton iterations, {sec:.0f} s",
+             failed=lambda t, its, res: None,
+             error=lambda done, step, its, res: (
+                 f"wall solid: Newton failed on the proportional path to the lumen pressure field at {done:.3f} "
+                 f"of it after {self.config.max_cuts} halvings in a row (last: {its} iterations, residual {res:.3g})"))
 
     # -- measurements ------------------------------------------------------------------------
     def _deformed_ring(self, name: str) -> np.ndarray:
@@ -390,61 +327,6 @@ class StaticWall:
         d = self._deformed_ring(name) - c
         d -= np.outer(d @ n, n)
         return float(np.mean(np.linalg.norm(d, axis=1)))
-
-
-def follower_load(mesh, P, F, v, ds_inner):
-    """The lumen pressure ``P`` as a follower load on the reference surface, ``int P J F^-T N . v dA``
-    (its sign as a residual term: the pressure pushes the wall outwards)."""
-    import ufl
-
-    N = ufl.FacetNormal(mesh)
-    return P * ufl.det(F) * ufl.dot(ufl.inv(F).T * N, v) * ds_inner
-
-
-def penalty_modulus(wall) -> float:
-    """``beta = penalty_factor * c1_max / H`` of the end constraints (Pa/m)."""
-    return wall.config.penalty_factor * max(m.c1 for m in wall.materials.values()) / wall.thickness
-
-
-def end_penalty(mesh, ends, beta, s, u, v, ds):
-    """The end constraints of Sec. 8.2.2 by penalty, ``sum_e int beta [(u.n - s dL)(v.n) +
-    (u.e_theta)(v.e_theta)] dA`` (``s`` the fraction of the end displacements applied).
-
-    The penalty, the frames and ``dL`` enter as constants, not literals, so that the compiled form is
-    the same for every geometry with these face tags and is compiled once (with literals, each new
-    geometry of ``dv unload``'s iterations was a new form for the compiler)."""
-    import ufl
-    from dolfinx import fem
-
-    def const(value):
-        return fem.Constant(mesh, np.asarray(value, dtype=float))
-
-    X = ufl.SpatialCoordinate(mesh)
-    b = const(beta)
-    constraint = 0
-    for e in ends:
-        n, c = const(e.normal), const(e.centre)
-        eps2, dL = const((1e-6 * e.radius) ** 2), const(e.dL)
-        rvec = (X - c) - ufl.dot(X - c, n) * n
-        et = ufl.cross(n, rvec) / ufl.sqrt(ufl.dot(rvec, rvec) + eps2)
-        constraint += b * ((ufl.dot(u, n) - s * dL) * ufl.dot(v, n)
-                           + ufl.dot(u, et) * ufl.dot(v, et)) * ds(e.tag)
-    return constraint
-
-
-def newton_options(cfg: SolidConfig) -> dict:
-    """The PETSc options of the Newton solve (SNES, backtracking line search, MUMPS LU)."""
-    return {"snes_type": "newtonls", "snes_linesearch_type": "bt",
-            "snes_rtol": cfg.rtol, "snes_atol": cfg.atol, "snes_stol": 0.0,
-            "snes_max_it": cfg.max_iterations, "ksp_type": "preonly", "pc_type": "lu",
-            "pc_factor_mat_solver_type": "mumps"}
-
-
-#: SNES options on top of :func:`venosus.threed.solid.newton_options`: the Jacobian and its LU made at
-#: the first iteration of the first step and kept (modified Newton; exact for a linear wall at a
-#: constant dt), a full step each iteration (no line search: the residual is exact, the step is not)
-LAGGED = {"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True, "snes_lag_preconditioner": -2,
-          "snes_lag_preconditioner_persists": True, "snes_linesearch_type": "basic"}
 
 
 def _frame(e: EndFrame):

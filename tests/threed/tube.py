@@ -14,8 +14,9 @@ def mesh():
     return pipe.pipe_mesh(COMM, CASE)
 
 
-def solver(tube, **params) -> fluid.NavierStokes:
-    """A flow solver on ``tube`` (from :func:`mesh`) with the tube's fluid and ``FluidParams(**params)``."""
-    return fluid.NavierStokes(tube.mesh, tube.facet_tags, {"in": pipe.TAG_IN, "out": pipe.TAG_OUT}, pipe.TAG_WALL,
+def solver(tube, **params):
+    """The flow solver (``fluid.flow_solver``) on ``tube`` (from :func:`mesh`) with the tube's fluid and
+    ``FluidParams(**params)``."""
+    return fluid.flow_solver(tube.mesh, tube.facet_tags, {"in": pipe.TAG_IN, "out": pipe.TAG_OUT}, pipe.TAG_WALL,
                               fluid.FluidParams(rho=CASE.rho, mu=CASE.mu, **params), outlets=("out",),
                               no_tangential=("in", "out"))

@@ -42,7 +42,9 @@ def flow_flags(c, grid_help: str, out_default: str, fields: bool = True) -> None
                         "lagged: GMRES "
                         "preconditioned by a lagged MUMPS LU; compressed: the same with a single-precision "
                         "block-low-rank LU (half the memory, faster on fine grids); direct: LU every iteration; "
-                        "krylov: FGMRES + Schur field split, memory linear in the grid (docs/threed.md, Flow solvers)")
+                        "krylov: FGMRES + Schur field split, memory linear in the grid; projection (experimental, "
+                        "rigid CFD only): pressure correction with the ends implicit in its pressure step, "
+                        "several times faster but percent-level splitting errors (docs/threed.md, Flow solvers)")
     c.add_argument("--scheme", choices=SCHEMES, default="be",
                    help="time scheme: be (backward Euler, default) or bdf2 (second order)")
     c.add_argument("--convection", choices=CONVECTION, default="implicit",

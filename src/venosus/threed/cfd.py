@@ -163,7 +163,7 @@ def _setup(comm, cfg: CFDConfig) -> _Model:
     # backflow stabilisation on all three faces: on Gamma_IUV it acts on the inflow (w.n < 0) and
     # adds rho/2 (u.n)^2 there (a total-pressure-like inlet, ~0.05 mmHg at the IUV velocities);
     # without it grid 1 diverged at t = 0.675 s (case 1), as the coarse pipe did at its inflow face
-    ns = fluid.NavierStokes(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
+    ns = fluid.flow_solver(data.mesh, data.facet_tags, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
                     no_tangential=("IUV",))
     faces = geom.faces()
     radii = {k: faces[k][2] * MM for k in FACES}  # faces: name -> (centre, normal, radius)

@@ -4,6 +4,7 @@
   solvers of :mod:`venosus.threed.linsolve`): ``direct`` (MUMPS LU each iteration), ``lagged`` (GMRES
   with a lagged MUMPS LU), ``compressed`` (the same with a single-precision block-low-rank LU),
   ``krylov`` (FGMRES with a Schur field split); ``LAGGED`` are the ones that keep a factorisation;
+  ``PROJECTION``: the pressure-correction step of :mod:`venosus.threed.projection` instead;
 * ``SCHEMES``: ``be`` (backward Euler) and ``bdf2`` (second-order backward differences);
 * ``CONVECTION``: ``implicit`` (the convection iterated to the tolerance within each step) and
   ``extrapolated`` (the convecting velocity extrapolated from the last two levels: a linear step) and
@@ -13,8 +14,11 @@
 
 SOLVERS = ("direct", "lagged", "compressed", "krylov")
 LAGGED = ("lagged", "compressed")
+#: the pressure-correction step (:mod:`venosus.threed.projection`): no saddle-point system, the
+#: convection extrapolated, rigid meshes only
+PROJECTION = "projection"
 #: what a run may ask for: a solver, or ``auto`` (:func:`resolve`)
-SOLVER_CHOICES = ("auto",) + SOLVERS
+SOLVER_CHOICES = ("auto",) + SOLVERS + (PROJECTION,)
 #: ``auto`` takes ``compressed`` from this many P2-P1 unknowns on (measured, case 2, 1 rank, beside
 #: other jobs: grid 2, 192 k dofs, 12.2 s per step and 1.7 GB against the lagged LU's 15.9 s and 2.7 GB;
 #: grid 3, 739 k dofs, 63 s and 6.6 GB against 111 s and 13.8 GB; docs/threed.md, Flow solvers)

@@ -45,7 +45,20 @@ from venosus.threed.krylov_step import OperatorIteration
 from venosus.threed.lu_step import InterfaceIteration
 from venosus.threed.split_matrix import SplitMatrix
 
-__all__ = ["FluidParams", "NavierStokes"]
+__all__ = ["FluidParams", "NavierStokes", "flow_solver"]
+
+
+def flow_solver(mesh, facet_tags, faces: dict[str, int], wall: int, params: FluidParams = FluidParams(),
+                outlets: tuple[str, ...] = (), no_tangential: tuple[str, ...] = ()):
+    """The flow solver ``params.solver`` names: :class:`NavierStokes`, or for ``projection`` the
+    pressure-correction step (:class:`venosus.threed.projection.Projection`, its convection extrapolated
+    whatever ``params.convection`` says); the same arguments and face quantities."""
+    if params.solver == choices.PROJECTION:
+        from venosus.threed.projection import Projection
+
+        return Projection(mesh, facet_tags, faces, wall, replace(params, convection="extrapolated"),
+                          outlets=outlets, no_tangential=no_tangential)
+    return NavierStokes(mesh, facet_tags, faces, wall, params, outlets=outlets, no_tangential=no_tangential)
 
 
 def _rho_dt(rho: float, alpha, k_dt):

@@ -122,7 +122,7 @@ def _solver(comm, case: PipeCase, params):
     from venosus.threed.post import Section, SectionSampler
 
     data = pipe_mesh(comm, case)
-    ns = fluid.NavierStokes(data.mesh, data.facet_tags, {"in": TAG_IN, "out": TAG_OUT}, TAG_WALL, params,
+    ns = fluid.flow_solver(data.mesh, data.facet_tags, {"in": TAG_IN, "out": TAG_OUT}, TAG_WALL, params,
                       outlets=("out",), no_tangential=("in", "out"))
     block = lumped.Resistance(R=case.R_out)
     end = LumpedEnd(block, block.steady_state(0.0))

@@ -34,12 +34,13 @@ import numpy as np
 import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc
-from mpi4py import MPI
+from mpi4py import MPI  # noqa: F401 (with DOLFINx)
 from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed import choices, components, linsolve, schur
 from venosus.threed.end_operator import KrylovEnds
+from venosus.threed.faces import FaceQuantities
 from venosus.threed.fluid_params import FluidParams
 from venosus.threed.krylov_step import OperatorIteration
 from venosus.threed.lu_step import InterfaceIteration
@@ -67,7 +68,7 @@ def _rho_dt(rho: float, alpha, k_dt):
     return lambda: rho * float(alpha.value) / float(k_dt.value)
 
 
-class NavierStokes(InterfaceIteration, OperatorIteration):
+class NavierStokes(FaceQuantities, InterfaceIteration, OperatorIteration):
     """Rigid-or-moving-mesh incompressible flow with named pressure faces.
 
     ``faces``: name -> facet tag of each pressure face; ``wall``: tag of the no-slip wall;
@@ -251,24 +252,9 @@ class NavierStokes(InterfaceIteration, OperatorIteration):
         self.timers["assembly"] += time.perf_counter() - t0
 
     # -- face quantities (Eq. 8.18) ------------------------------------------------------------
-    def _assemble(self, form) -> float:
-        return self.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
-
-    def _face_normal(self, tag, n):
-        return np.array([self._assemble(fem.form(n[i] * self.ds(tag))) for i in range(3)]) / \
-            self._assemble(fem.form(fem.Constant(self.mesh, 1.0) * self.ds(tag)))
-
-    def area(self, name: str) -> float:
-        """A** of Eq. 8.18 (m^2)."""
-        return self._area[name]
-
     def flow(self, name: str) -> float:
         """Outward flow through face ``name`` (m^3/s) of the latest iterate."""
         return self._assemble(self._flux[name])
-
-    def mean_pressure(self, name: str) -> float:
-        """P* of Eq. 8.18 (Pa): mean pressure over face ``name``."""
-        return self._assemble(self._parea[name]) / self._area[name]
 
     # -- one time step ------------------------------------------------------------------------
     def _assemble_matrix(self):

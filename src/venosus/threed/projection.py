@@ -44,6 +44,7 @@ from petsc4py import PETSc
 
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed import linsolve
+from venosus.threed.faces import FaceQuantities
 from venosus.threed.fluid_params import FluidParams
 from venosus.threed.split_matrix import SplitMatrix
 
@@ -62,7 +63,7 @@ def _ksp(A, prefix: str, kind: str, rtol: float, max_it: int) -> PETSc.KSP:
     return ksp
 
 
-class Projection:
+class Projection(FaceQuantities):
     """The flow of :class:`venosus.threed.fluid.NavierStokes` (same arguments, same face quantities and
     ``step``) by pressure correction (see the module docstring)."""
 
@@ -176,17 +177,6 @@ class Projection:
         return (self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs
                 + self.Q.dofmap.index_map.size_global)
 
-    def _assemble(self, form) -> float:
-        return self.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
-
-    def _face_normal(self, tag, n):
-        return np.array([self._assemble(fem.form(n[i] * self.ds(tag))) for i in range(3)]) / \
-            self._assemble(fem.form(fem.Constant(self.mesh, 1.0) * self.ds(tag)))
-
-    def area(self, name: str) -> float:
-        """A** of Eq. 8.18 (m^2)."""
-        return self._area[name]
-
     def flow(self, name: str) -> float:
         """Outward flow through face ``name`` (m^3/s) of the last step: the weak flow ``(u* - dt/(alpha
         rho) grad phi, grad psi_k)`` of the face's harmonic function, which the pressure step's
@@ -197,10 +187,6 @@ class Projection:
         if self._Q is not None:
             return self._Q[name]
         return self._assemble(self._flux[name])
-
-    def mean_pressure(self, name: str) -> float:
-        """P* of Eq. 8.18 (Pa): mean pressure over face ``name``."""
-        return self._assemble(self._parea[name]) / self._area[name]
 
     def mesh_moved(self) -> None:
         raise InputError("the projection solver is for rigid meshes (no ALE): use --solver lagged or krylov")

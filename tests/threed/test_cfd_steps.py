@@ -49,8 +49,8 @@ def test_timing_splits_a_step_and_reports_peak_memory(three_steps):
 
 
 def test_bad_config_values_are_refused():
-    with pytest.raises(InputError, match="solver 'projection'"):
-        cfd.CFDConfig(solver="projection")
+    with pytest.raises(InputError, match="solver 'ipcs'"):
+        cfd.CFDConfig(solver="ipcs")
     with pytest.raises(InputError, match="max_steps must be >= 1"):
         cfd.CFDConfig(max_steps=0)
     # a CFD run's summary splines the last steps: fewer than 4 are refused before any meshing

@@ -97,8 +97,8 @@ def test_fluid_params_refuse_unknown_names():
         fluid.FluidParams(convection="explicit")
     with pytest.raises(InputError, match="time scheme 'cn'"):
         fluid.FluidParams(scheme="cn")
-    with pytest.raises(InputError, match="solver 'projection'"):
-        fluid.FluidParams(solver="projection")
+    with pytest.raises(InputError, match="solver 'ipcs'"):
+        fluid.FluidParams(solver="ipcs")
 
 
 def test_a_failed_solve_on_a_lagged_factorisation_refactorises(tube):

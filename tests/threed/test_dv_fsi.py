@@ -151,6 +151,13 @@ class _Fakes:
                 return StepRecord(step=self.n, time=ns.t, converged=True, iterations=4, residual=1e-9,
                                   residuals=(1e-6, 1e-9))
 
+            def save_checkpoint(self):
+                return {"n": self.n}
+
+            def restore_checkpoint(self, state):
+                self.n = state["n"]
+                ns.t = self.n * 0.005
+
         class Sampler:
             def measure(self, u):
                 return {"Q": 1e-6, "A": 1e-6, "Vmax": 2.0, "Vmean": 1.0, "h": 0.5}
@@ -247,3 +254,28 @@ def test_a_quasi_static_start_runs_before_the_steps_and_is_reported(tmp_path, mo
     s = json.loads((tmp_path / "b" / "summary.json").read_text())
     assert s["status"] == "failed" and s["steps"] == 0 and s["initialisation"] == {
         "converged": False, "iterations": 18, "residual": 0.02}
+
+
+def test_the_quasi_static_starts_state_is_checkpointed_and_a_resume_reports_it(tmp_path, monkeypatch):
+    """The start took the longest (30 min for the unloaded bifurcation): its state is written to
+    checkpoint/ before the first step, so a run that fails at step 3 (no other checkpoint: every 10
+    steps) resumes from it, runs all six steps and reports the start's initialisation."""
+    import json
+
+    from venosus.coupling.quasi_static import QuasiStatic
+    from venosus.errors import ConvergenceError
+    from venosus.threed import dv_fsi_run
+    from venosus.threed.cfd import CFDConfig
+
+    monkeypatch.setattr(dv_fsi_run, "_write_wall", lambda model, path, done: None)
+    cfg = CFDConfig(case=2, grid=1, max_steps=6, t_ramp=0.0)
+    with pytest.raises(ConvergenceError):
+        dv_fsi_run.run(_Fakes(fail_at=3), cfg, tmp_path, checkpoint_every=10, start=QuasiStatic(),
+                       log=lambda m: None)
+    assert (tmp_path / "checkpoint").is_dir()
+    model = _Fakes(fail_at=99)
+    told = []
+    dv_fsi_run.run(model, cfg, tmp_path, checkpoint_every=10, resume=True, log=told.append)
+    assert any("resumed after step 0" in m for m in told)
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["status"] == "ok" and s["steps"] == 6 and s["initialisation"]["iterations"] == 9

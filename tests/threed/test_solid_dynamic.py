@@ -167,3 +167,28 @@ def test_newton_failure_raises_and_leaves_the_state(data):
     for name in ("u", "v", "a", "w", "P"):
         assert np.array_equal(getattr(after, name), getattr(before, name)), name
     w.step(1e-4, 0.5 * MMHG)  # and it goes on
+
+
+def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(data, monkeypatch):
+    """A lagged wall whose Newton fails from the predictor, with the lagged Jacobian and with a new one
+    (a stand-in for dv fsi's step 5 from the unloaded geometry), takes the step by full Newton with a
+    backtracking line search from the last state: the same state as a full-Jacobian wall's step (to the
+    Newton tolerance), and the next step goes the lagged way again."""
+    ref = wall(data)
+    ref.step(1e-4, 0.5 * MMHG)
+    w = wall(data, jacobian="lagged")
+    real, calls = DynamicWall._newton, []
+
+    def newton(self, dt, predict=True):
+        calls.append(predict)
+        if predict and len(calls) <= 2:
+            return False, 3, 1e7, -9
+        return real(self, dt, predict)
+
+    monkeypatch.setattr(DynamicWall, "_newton", newton)
+    w.step(1e-4, 0.5 * MMHG)
+    assert calls == [True, True, False]
+    u, u_ref = w.checkpoint().u, ref.checkpoint().u
+    assert np.linalg.norm(u - u_ref) <= 1e-6 * np.linalg.norm(u_ref)
+    w.step(1e-4, 0.6 * MMHG)
+    assert calls[-1] is True and len(w.reports) == 2

@@ -92,11 +92,12 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         saved = checkpoint.read(out, comm, settings)
         run_.restore_checkpoint(saved["coupled"])
         hist.columns, hist.profiles = saved["columns"], saved["profiles"]
+        init = saved.get("initialisation")
         if run_.n >= sched.n_ramp:
             ends_mod.release(model.ends)
         say(f"resumed after step {run_.n} (t = {run_.time:.3f} s) from {out / 'checkpoint'}")
-    init = None
     if not resume:
+        init = None
         if start is not None:
             say(f"quasi-static start: {start.load_steps} load steps of {start.dt:g} s, then at most "
                 f"{start.max_holds} at full load to a change below {start.rtol:g}")
@@ -108,6 +109,9 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
                 f"pressures {', '.join(f'{k} {v:.2f}' for k, v in init['face_pressures_mmHg'].items())} mmHg; "
                 f"D {', '.join(f'{k} {v:.3f}' for k, v in init['diameters_mm'].items())} mm")
         run_.initialise(solvers=start is None)
+        if checkpoint_every and init is not None:  # the start's state, which took the longest (--resume)
+            checkpoint.write(out, comm, settings, {"coupled": run_.save_checkpoint(), "columns": hist.columns,
+                                                   "profiles": hist.profiles, "initialisation": init})
     rows = _Rows(out / "history.csv", hist.columns, root)
     dofs = model.dofs
     say(f"dv fsi case {cfg.case} grid {cfg.grid}: fluid {dofs['fluid']} dofs, wall {dofs['solid']} dofs, interface "
@@ -138,7 +142,7 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         rows.append(hist.columns)
         if checkpoint_every and run_.n % checkpoint_every == 0:
             checkpoint.write(out, comm, settings, {"coupled": run_.save_checkpoint(), "columns": hist.columns,
-                                                   "profiles": hist.profiles})
+                                                   "profiles": hist.profiles, "initialisation": init})
         if root and (n % 5 == 0 or run_.n == sched.n_total):
             its = hist["coupling_iterations"]
             say(f"{hist.progress(n, sched.n_total, model.ns)}; coupling {rec.iterations} it (mean "

@@ -138,20 +138,48 @@ class AlphaWall:
             opts.delValue(prefix + k)
         self.jacobians += 1
 
-    def _newton(self, dt: float) -> tuple[bool, int, float, int]:
-        # predictor: u_{n+1} = u_n + dt v_n + dt^2 / 2 a_n
+    def _newton(self, dt: float, predict: bool = True) -> tuple[bool, int, float, int]:
+        # predictor: u_{n+1} = u_n + dt v_n + dt^2 / 2 a_n (or the last state)
         self.w.x.array[self._umap] = (self.u_n.x.array + dt * self.v_n.x.array
-                                      + 0.5 * dt ** 2 * self.a_n.x.array)
+                                      + 0.5 * dt ** 2 * self.a_n.x.array) if predict else self.u_n.x.array
         snes = self.problem.solver
         self.problem.solve()
         reason, its = snes.getConvergedReason(), int(snes.getIterationNumber())
         res = float(snes.getFunction()[0].norm())
         return reason > 0 and np.isfinite(res) and bool(np.all(np.isfinite(self.w.x.array))), its, res, reason
 
+    #: the last try of a step (:meth:`_full_newton`): full Newton with a backtracking line search
+    RESCUE = {"snes_lag_jacobian": 1, "snes_lag_preconditioner": 1, "snes_linesearch_type": "bt"}
+
+    def _full_newton(self, dt: float) -> tuple[bool, int, float, int]:
+        """A step's last try: from the last state (no predictor), a new Jacobian every iteration and a
+        backtracking line search, then the wall's own options back (measured in dv fsi from the
+        unloaded geometry: at step 5 the lagged Newton and its retry with a new Jacobian, both from the
+        predictor with full steps, diverged to a residual of 6e7 on the exponential wall)."""
+        from petsc4py import PETSc
+
+        snes = self.problem.solver
+        prefix, opts = snes.getOptionsPrefix() or "", PETSc.Options()
+        own = LAGGED if self.lagged else {"snes_linesearch_type": "bt"}
+        for k, v in self.RESCUE.items():
+            opts[prefix + k] = v
+        snes.setFromOptions()
+        try:
+            return self._newton(dt, predict=False)
+        finally:
+            for k in self.RESCUE:
+                opts.delValue(prefix + k)
+            for k, v in own.items():
+                opts[prefix + k] = v
+            snes.setFromOptions()
+            for k in own:
+                opts.delValue(prefix + k)
+            self.jacobians += 1
+
     def step(self, dt: float, pressure) -> StepReport:
         """Advance by ``dt`` (s) with the lumen pressure ``pressure`` at the end of the step (Pa: a
         number, the owned P1 values, or a DOLFINx Function); one Newton solve (SNES; a lagged wall
-        retries once with a new Jacobian). Raises :class:`ConvergenceError` (state unchanged) when SNES
+        retries once with a new Jacobian; then :meth:`_full_newton`). Raises :class:`ConvergenceError` (state unchanged) when SNES
         does not converge."""
         if not (np.isfinite(dt) and dt > 0):
             raise InputError(f"{self.label}: time step must be positive, not {dt}")
@@ -164,6 +192,11 @@ class AlphaWall:
             self._set_load(pressure)
             self._refresh_jacobian()
             ok, its2, res, reason = self._newton(dt)
+            its += its2
+        if not ok:
+            self.restore(saved)
+            self._set_load(pressure)
+            ok, its2, res, reason = self._full_newton(dt)
             its += its2
         if not ok:
             self.restore(saved)

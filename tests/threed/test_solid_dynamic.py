@@ -192,3 +192,14 @@ def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(
     assert np.linalg.norm(u - u_ref) <= 1e-6 * np.linalg.norm(u_ref)
     w.step(1e-4, 0.6 * MMHG)
     assert calls[-1] is True and len(w.reports) == 2
+
+
+def test_close_destroys_the_dynamic_walls_petsc_objects_at_once(data):
+    """``DynamicWall.close`` destroys its Newton solve's PETSc objects on the spot (dv fsi's two ranks
+    deadlocked at exit when the garbage collector destroyed them in different orders)."""
+    w = wall(data)
+    w.step(1e-4, 0.5 * MMHG)
+    snes = w.problem.solver
+    assert snes.handle != 0
+    w.close()
+    assert snes.handle == 0 and w.problem.A.handle == 0

@@ -113,8 +113,11 @@ def cmd_fsi(args) -> int:
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)
     model = DVFSI(comm, cfg, algorithm(s), Linear(), Convergence(criterion, max_iterations=s["max_iterations"]),
                   rho_inf=s["rho_inf"], log=say)
-    res = dv_fsi_run.run(model, cfg, pathlib.Path(out), checkpoint_every=s["checkpoint_every"],
-                         resume=args.resume, settings=settings, start=start, log=say)
+    try:
+        res = dv_fsi_run.run(model, cfg, pathlib.Path(out), checkpoint_every=s["checkpoint_every"],
+                             resume=args.resume, settings=settings, start=start, log=say)
+    finally:
+        model.close()  # on every rank together (a collective destroy left to exit deadlocked)
     if "h_DVin" in res:
         ref = res["extra"]["thesis_FSI"]
         for key in ("h_DVin", "Qsplit_DV_IUV", "PIV_DVin", "DPI_DVin", "DPI_DVout", "h_DVout", "h_LPV"):

@@ -186,6 +186,21 @@ class DVFSI:
             self.diameters[name] = SectionDiameter(name, nu_f.X, c * MM, nrm, self.geom.dv_radius(s_axial) * MM)
         self.t_setup = time.perf_counter() - t0
 
+    def close(self) -> None:
+        """Destroy the solvers' PETSc objects with direct factorisations (the dynamic and static walls'
+        Newton solves, the displacement control, the flow's and the mesh motion's linear solvers) in this
+        fixed order on every rank, then collect: at exit, the garbage collector destroyed them in a
+        different order on the two ranks, and their collective MUMPS finalisations deadlocked (measured:
+        both ranks in ``NonlinearProblem.__del__`` after the run had written everything)."""
+        import gc
+
+        self.wall.close()
+        self.wall.static.close()
+        for ksp in (getattr(self.ns, "ksp", None), getattr(self.motion, "_ksp", None)):
+            if ksp is not None:
+                ksp.destroy()
+        gc.collect()
+
     def quasi_static(self, start, log=None) -> dict:
         """The quasi-static start (``start``: a :class:`~venosus.coupling.quasi_static.QuasiStatic`): the
         lumped ends held at fractions of their constant loads (:func:`venosus.threed.ends.hold`), the

@@ -217,6 +217,15 @@ class AlphaWall:
         return report
 
     # -- coupling state ----------------------------------------------------------------------
+    def close(self) -> None:
+        """Destroy the Newton solve's PETSc objects now, on every rank together (their MUMPS factors are
+        freed collectively; left to the garbage collector at exit, the two ranks of dv fsi destroyed
+        different objects first and waited for each other for ever)."""
+        p = self.problem
+        for obj in (p.solver, p.A, p.P_mat, p.b, p.x):
+            if obj is not None:
+                obj.destroy()
+
     def checkpoint(self) -> Checkpoint:
         """A copy of the state (``u, v, a, t``, the mixed solution and the lumen load)."""
         return Checkpoint(self.t, self.u_n.x.array.copy(), self.v_n.x.array.copy(),

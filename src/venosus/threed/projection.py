@@ -19,8 +19,9 @@ The ends' implicit coupling. ``phi`` is linear in the face increments: ``phi = p
 psi_k``, ``phi_0`` the solution with ``phi = 0`` on every face and ``psi_k`` the harmonic function that is 1
 on face ``k`` and 0 on the others (computed once), and so is the corrected velocity: ``u = u_0 + dt/(alpha
 rho) sum_k Delta P_k du_k`` with ``du_k`` the correction of ``psi_k`` at unit factor (once). The outward
-face flows are then ``Q_i = Q_i(u_0) + dt/(alpha rho) sum_k F_ik Delta P_k``, ``F_ik = (du_k . n)_Gamma_i``,
-and the face laws ``P_i^n + Delta P_i = a_i + b_i Q_i`` of :func:`venosus.lumped.linearise` are a small
+face flows, taken as the weak flows ``Q_i = (u* - dt/(alpha rho) grad phi, grad psi_i)`` (see
+:meth:`Projection.flow`), are then ``Q_i = Q_i^0 - dt/(alpha rho) sum_k G_ik Delta P_k`` with ``G_ik =
+(grad psi_i, grad psi_k)``, and the face laws ``P_i^n + Delta P_i = a_i + b_i Q_i`` of :func:`venosus.lumped.linearise` are a small
 linear system for ``Delta P`` solved exactly in the step (no explicit lag of the ends; what makes
 fractional steps with compliant 0D ends unstable where the coupling is explicit). When ``a, b`` depend on
 the face pressure (the characteristic impedance of Eq. 8.25) the small system is iterated to ``rtol``;
@@ -193,9 +194,11 @@ class Projection(FaceQuantities):
 
     # -- the three steps -----------------------------------------------------------------------
     def _vector(self, form, vec, bcs_form=None, bcs=()):
+        """``vec`` = the assembled ``form`` (``None``: zero), lifted by and set to the values of ``bcs``."""
         with vec.localForm() as loc:
             loc.set(0.0)
-        petsc.assemble_vector(vec, form)
+        if form is not None:
+            petsc.assemble_vector(vec, form)
         if bcs:
             petsc.apply_lifting(vec, [bcs_form], bcs=[list(bcs)])
         vec.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
@@ -227,14 +230,7 @@ class Projection(FaceQuantities):
         for k, f in self._pbc_value.items():
             f.x.array[:] = values[k]
         t0 = time.perf_counter()
-        if rhs:
-            self._vector(self._L2, self._bQ, self._a2, self._pbcs)
-        else:
-            with self._bQ.localForm() as loc:
-                loc.set(0.0)
-            petsc.apply_lifting(self._bQ, [self._a2], bcs=[self._pbcs])
-            self._bQ.ghostUpdate(addv=PETSc.InsertMode.ADD_VALUES, mode=PETSc.ScatterMode.REVERSE)
-            petsc.set_bc(self._bQ, self._pbcs)
+        self._vector(self._L2 if rhs else None, self._bQ, self._a2, self._pbcs)
         self.timers["assembly"] += time.perf_counter() - t0
         self._solve(self._kp, self._bQ, target.x.petsc_vec, "pressure Poisson solve")
         target.x.scatter_forward()
@@ -253,8 +249,8 @@ class Projection(FaceQuantities):
         self.u_s.x.array[:] = saved
 
     def _harmonic_basis(self) -> None:
-        """``psi_k`` (1 on face k, 0 on the others), their corrections ``du_k`` at unit factor and the
-        flows ``F_ik`` of these through every face."""
+        """``psi_k`` (1 on face k, 0 on the others), their corrections ``du_k`` at unit factor, the
+        matrix ``G_ik = (grad psi_i, grad psi_k)`` and the forms of the weak face flows."""
         names = list(self.faces)
         self._psi, self._du = [], []
         for j, k in enumerate(names):
@@ -273,7 +269,7 @@ class Projection(FaceQuantities):
     def step(self, ends: Callable[[dict, dict], dict], dt: float | None = None, guess=None) -> int:
         """Advance one time step; ``ends`` as :meth:`venosus.threed.fluid.NavierStokes.step`
         (``guess`` is not used: the step has no outer iteration to start). Returns the iterations of the
-        face laws' small system (1 when they do not depend on the face pressure)."""
+        face laws' small system (2 when they do not depend on the face pressure)."""
         prm = self.params
         if dt is not None:
             self.k_dt.value = dt

@@ -42,8 +42,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed.solid_forms import (LAGGED, PENALTY_FACTOR, WallMaterial, end_penalty,  # noqa: F401
-                                        follower_load, newton_options, penalty_modulus, strain_energy)
+from venosus.threed.solid_forms import (LAGGED, PENALTY_FACTOR, WallMaterial, destroy_problem,  # noqa: F401
+                                        end_penalty, follower_load, newton_options, penalty_modulus,
+                                        strain_energy)
 from venosus.threed.solid_increments import walk
 from venosus.units import MMHG
 
@@ -181,10 +182,7 @@ class StaticWall:
         if self._control is not None:
             self._control.close()
             self._control = None
-        p = self.problem
-        for obj in (p.solver, p.A, p.P_mat, p.b, p.x):
-            if obj is not None:
-                obj.destroy()
+        destroy_problem(self.problem)
 
     def record(self, iterations: int, residual: float) -> None:
         """Book a converged load step at the current pressure and stretch."""

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
-from venosus.threed.solid import (LAGGED, StaticWall, end_penalty, follower_load, newton_options,
+from venosus.threed.solid import (LAGGED, StaticWall, destroy_problem, end_penalty, follower_load, newton_options,
                                   penalty_modulus, strain_energy)
 
 #: wall density of Sec. 8.2.2 (kg/m^3)
@@ -221,10 +221,7 @@ class AlphaWall:
         """Destroy the Newton solve's PETSc objects now, on every rank together (their MUMPS factors are
         freed collectively; left to the garbage collector at exit, the two ranks of dv fsi destroyed
         different objects first and waited for each other for ever)."""
-        p = self.problem
-        for obj in (p.solver, p.A, p.P_mat, p.b, p.x):
-            if obj is not None:
-                obj.destroy()
+        destroy_problem(self.problem)
 
     def checkpoint(self) -> Checkpoint:
         """A copy of the state (``u, v, a, t``, the mixed solution and the lumen load)."""

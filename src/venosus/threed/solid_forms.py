@@ -91,3 +91,12 @@ def newton_options(cfg: SolidConfig) -> dict:
 #: constant dt), a full step each iteration (no line search: the residual is exact, the step is not)
 LAGGED = {"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True, "snes_lag_preconditioner": -2,
           "snes_lag_preconditioner_persists": True, "snes_linesearch_type": "basic"}
+
+
+def destroy_problem(problem) -> None:
+    """Destroy the PETSc objects of a DOLFINx ``NonlinearProblem`` now (its SNES with the MUMPS factors,
+    matrices, vectors), on every rank together: the destroys are collective, and left to the garbage
+    collector the ranks do them in different orders (the walls' ``close``)."""
+    for obj in (problem.solver, problem.A, problem.P_mat, problem.b, problem.x):
+        if obj is not None:
+            obj.destroy()

@@ -186,12 +186,14 @@ def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(
         return real(self, dt, predict)
 
     monkeypatch.setattr(DynamicWall, "_newton", newton)
+    assert w.rescued == []
     w.step(1e-4, 0.5 * MMHG)
     assert calls == [True, True, False]
+    assert w.rescued == [pytest.approx(1e-4)]  # the rescued solve is recorded by its end time
     u, u_ref = w.checkpoint().u, ref.checkpoint().u
     assert np.linalg.norm(u - u_ref) <= 1e-6 * np.linalg.norm(u_ref)
     w.step(1e-4, 0.6 * MMHG)
-    assert calls[-1] is True and len(w.reports) == 2
+    assert calls[-1] is True and len(w.reports) == 2 and len(w.rescued) == 1
 
 
 def test_close_destroys_the_dynamic_walls_petsc_objects_at_once(data):

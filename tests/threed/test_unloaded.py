@@ -35,8 +35,14 @@ def _write(tmp_path, **kw):
 
 def test_initial_geometry_file_is_read_and_checked(tmp_path):
     assert initial_geometry(_write(tmp_path), 2) == {"D_IUV": 4.5, "D_DVin": 1.2}
-    with pytest.raises(InputError, match="made for case 2, this run is case 3"):
-        initial_geometry(_write(tmp_path), 3)
+    # cases 1-3 share Table 8.4's diameters and angles (PA_IVC 1.5 / 3 / 4.5 mmHg), so share the file
+    assert initial_geometry(_write(tmp_path), 1) == initial_geometry(_write(tmp_path), 3) == {"D_IUV": 4.5, "D_DVin": 1.2}
+    with pytest.raises(InputError, match="made for case 2, this run is case 4, whose Table 8.4 alpha0_DV_deg is 50, not 0"):
+        initial_geometry(_write(tmp_path), 4)
+    with pytest.raises(InputError, match="made for case 2, this run is case 9, whose Table 8.4 D_IUV_mm is 4.1, not 6.1"):
+        initial_geometry(_write(tmp_path), 9)
+    with pytest.raises(InputError, match="case 'two', expected a Table 8.4 case"):
+        initial_geometry(_write(tmp_path, case="two"), 2)
     with pytest.raises(InputError, match="did not converge"):
         initial_geometry(_write(tmp_path, converged=False), 2)
     with pytest.raises(InputError, match=r"set.D_IUV = 99"):

@@ -132,15 +132,38 @@ def _resume_history(path: str, head: dict) -> list:
     return data["history"]
 
 
+#: the Table 8.4 inputs that make a case's geometry (the IVC pulsation PA_IVC does not)
+GEOMETRY_INPUTS = ("D_IUV_mm", "D_LPV_mm", "D_DVin_mm", "D_DVout_mm", "alpha0_DV_deg", "alpha0_IUV_deg")
+
+
+def geometry_difference(a: int, b: int) -> str:
+    """'' when Table 8.4 cases ``a`` and ``b`` have one geometry, else which input differs and how."""
+    from venosus.thesis import case_inputs
+
+    ra, rb = case_inputs(a), case_inputs(b)
+    for k in GEOMETRY_INPUTS:
+        if ra[k] != rb[k]:
+            return f"{k} is {rb[k]:g}, not {ra[k]:g}"
+    return ""
+
+
 def initial_geometry(path: str, case: int) -> dict[str, float]:
-    """The ``set`` of a ``dv unload`` file for ``case`` (one-line InputError naming the file otherwise)."""
+    """The ``set`` of a ``dv unload`` file for ``case`` (one-line InputError naming the file otherwise).
+    A file made for another case with the same Table 8.4 geometry is accepted: cases 1-3 differ in the
+    IVC pulsation alone, and ``dv unload``'s design pressures are the calibration's, not the case's."""
     from venosus.threed.geometry import RANGES, parameter_problem
 
     data = _read_json(path, "--initial-geometry")
     if not isinstance(data, dict) or not isinstance(data.get("set"), dict):
         raise InputError(f"--initial-geometry {path}: expected the initial_geometry.json of 'dv unload' (a 'set' object)")
-    if data.get("case") != case:
-        raise InputError(f"--initial-geometry {path}: made for case {data.get('case')}, this run is case {case}")
+    made_for = data.get("case")
+    if made_for != case:  # cases of one Table 8.4 geometry (1-3 differ in PA_IVC alone) share it
+        if not isinstance(made_for, int) or not 1 <= made_for <= 9:
+            raise InputError(f"--initial-geometry {path}: case {made_for!r}, expected a Table 8.4 case (1-9)")
+        differ = geometry_difference(made_for, case)
+        if differ:
+            raise InputError(f"--initial-geometry {path}: made for case {made_for}, this run is case {case}, "
+                             f"whose Table 8.4 {differ}")
     if not data.get("converged"):
         raise InputError(f"--initial-geometry {path}: its fixed point did not converge")
     out = {}

@@ -154,7 +154,10 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
               "s_per_step": {"total": float(np.mean(hist["step_s"])) if steps else None,
                              "fluid": timers["fluid"] / max(steps, 1), "solid": timers["solid"] / max(steps, 1)},
               "s_per_coupling_iteration": float(np.sum(hist["step_s"]) / max(its.sum(), 1)),
-              "peak_rss_MiB_per_rank": peak_rss_mib(comm), "solid_jacobians": model.wall.jacobians}
+              "peak_rss_MiB_per_rank": peak_rss_mib(comm), "solid_jacobians": model.wall.jacobians,
+              # wall solves rescued by full Newton (DynamicWall._full_newton), and the times they ended at
+              "solid_rescues": len(model.wall.rescued),
+              "solid_rescued_t_s": sorted({round(t, 6) for t in model.wall.rescued})}
     summary = {"status": "failed" if failure else "ok", "converged": failure is None, "start": _start_name(start),
                "initialisation": init,
                "steps": steps, "steps_requested": sched.n_total, "dofs": dofs, "timing": timing,

@@ -198,6 +198,8 @@ class AlphaWall:
             self._set_load(pressure)
             ok, its2, res, reason = self._full_newton(dt)
             its += its2
+            if ok:
+                self.rescued.append(self.t + float(dt))
         if not ok:
             self.restore(saved)
             raise ConvergenceError(
@@ -292,6 +294,7 @@ class DynamicWall(AlphaWall):
         if jacobian not in JACOBIANS:
             raise InputError(f"dynamic wall: jacobian {jacobian!r}, expected one of {', '.join(JACOBIANS)}")
         self.lagged, self.jacobians = jacobian == "lagged", 0
+        self.rescued: list[float] = []  # end times of the solves that needed _full_newton (this process)
         self.static, self.mesh, self.config = static, static.mesh, static.config
         self.density, self.rho_inf = float(density), float(rho_inf)
         am, af, gamma, beta = alpha_parameters(self.rho_inf)

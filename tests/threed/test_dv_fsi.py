@@ -52,6 +52,10 @@ def test_a_vessel_that_moves_sideways_keeps_its_diameter():
     r = np.hypot(X[:, 0], X[:, 1])
     er = np.column_stack([X[:, 0] / r, X[:, 1] / r, np.zeros(len(X))])
     assert s.diameter(delta * er + shift) == pytest.approx(2 * (R + delta), rel=1e-12)
+    # and the section's own motion (the insertion point of the Delta L calibration) is the shift
+    # (the radial part cancels over the ring), plus any axial part
+    axial = np.array([0.0, 0.0, 2e-5])
+    assert np.allclose(s.shift(delta * er + shift + axial), shift + axial, rtol=0, atol=1e-15)
     # what the fixed axis would read: 2 mean |R e_r + s|, the mean over the 48 ring angles
     th = np.linspace(0, 2 * np.pi, 48, endpoint=False)
     fixed = 2 * np.mean(np.hypot(R * np.cos(th), R * np.sin(th) - 1.5 * R))
@@ -186,7 +190,7 @@ class _Fakes:
         self.comm, self.coupled, self.ns, self.motion = Comm(), Coupled(), ns, Motion()
         self.samplers = {k: Sampler() for k in ("DVin_0", "DVin_1", "DVin_2", "DVout", "IUV", "LPV")}
         self.diameters = {"DVin_0": None}
-        self.wall = NS(reports=[], jacobians=1, rho_inf=0.9)
+        self.wall = NS(reports=[], jacobians=1, rescued=[0.01], rho_inf=0.9)
         self.fluid = NS(solve=lambda x: x, flow_iterations=[3, 2])
         self.solid = NS(solve=lambda x: x)
         self.ecfg = NS(period=0.43, Q0_ml_min=96.7)
@@ -226,6 +230,8 @@ def test_a_failed_step_keeps_the_steps_done_and_says_so(tmp_path, monkeypatch):
     assert [float(r["Q_DV_ml_min"]) for r in rows] == pytest.approx([60.0, 60.0], rel=1e-9)
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["status"] == "failed" and not s["converged"] and s["steps"] == 2 and "coupling step 3" in s["error"]
+    # the wall solves that full Newton rescued (the stand-in wall says one, ending at 10 ms)
+    assert s["timing"]["solid_rescues"] == 1 and s["timing"]["solid_rescued_t_s"] == [0.01]
 
 
 def test_a_quasi_static_start_runs_before_the_steps_and_is_reported(tmp_path, monkeypatch):

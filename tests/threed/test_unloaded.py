@@ -69,7 +69,7 @@ def test_the_fixed_point_scales_the_notch_with_the_isthmus(monkeypatch):
     ratio = {"D_IUV": 1.5, "D_LPV": 1.4, "D_DVin": 2.0, "D_DVout": 1.6}
     seen = []
     monkeypatch.setattr(mesh_mod, "calibrated", lambda comm, g: (seen.append(g) or g, None))
-    monkeypatch.setattr(unloaded, "loaded_ratios", lambda comm, geom, grid, p, log=None: dict(ratio))
+    monkeypatch.setattr(unloaded, "loaded_ratios", lambda comm, geom, grid, p, log=None, dL_mm=None: dict(ratio))
     p = DesignPressures(9.8 * MMHG, 9.6 * MMHG, 7.4 * MMHG)
     rep = unloaded.unload(MPI.COMM_WORLD, 2, 1, p)
     base = Bifurcation.from_case(2)
@@ -92,7 +92,7 @@ def test_a_resumed_fixed_point_goes_on_from_the_last_ratios_and_reports_each_ite
     ratio = {"D_IUV": 1.5, "D_LPV": 1.4, "D_DVin": 2.0, "D_DVout": 1.6}
     seen, kept = [], []
     monkeypatch.setattr(mesh_mod, "calibrated", lambda comm, g: (seen.append(g) or g, None))
-    monkeypatch.setattr(unloaded, "loaded_ratios", lambda comm, geom, grid, p, log=None: dict(ratio))
+    monkeypatch.setattr(unloaded, "loaded_ratios", lambda comm, geom, grid, p, log=None, dL_mm=None: dict(ratio))
     p = DesignPressures(9.8 * MMHG, 9.6 * MMHG, 7.4 * MMHG)
     base = Bifurcation.from_case(2)
     first = [{"D0_mm": {k: getattr(base, k) for k in ratio}, "ratio": dict(ratio), "change": 0.5}]
@@ -135,7 +135,7 @@ def test_the_secant_update_reaches_the_fixed_point_in_fewer_iterations(monkeypat
     from venosus.threed import mesh as mesh_mod
     from venosus.threed import unloaded
 
-    def ratios(comm, geom, grid, p, log=None):
+    def ratios(comm, geom, grid, p, log=None, dL_mm=None):
         return {"D_IUV": 1.47, "D_LPV": 1.46, "D_DVin": 1.2 + 0.33 * float(geom.D_DVin), "D_DVout": 1.43}
 
     monkeypatch.setattr(mesh_mod, "calibrated", lambda comm, g: (g, None))

@@ -104,6 +104,11 @@ class SectionDiameter:
         shift -= (shift @ self.normal) * self.normal
         return 2.0 * float(np.mean(np.linalg.norm(d - shift, axis=1)))
 
+    def shift(self, displacement: np.ndarray) -> np.ndarray:
+        """The mean displacement (m, (3,)) of the section's ring of nodes: how far the section moved
+        (at ``DVin_0``, the isthmus, the DV's insertion point of Sec. 8.3.2)."""
+        return np.asarray(displacement, float)[self.mask].mean(axis=0)
+
 
 class DVFSI:
     """The coupled bifurcation of ``cfg`` (a :class:`venosus.threed.cfd.CFDConfig`: case, grid, step,

@@ -85,14 +85,22 @@ class UnloadReport:
     history: list = field(default_factory=list)
 
 
-def loaded_ratios(comm, geom, grid, pressures: DesignPressures, log=None) -> dict[str, float]:
+def loaded_ratios(comm, geom, grid, pressures: DesignPressures, log=None, dL_mm: dict | None = None) -> dict[str, float]:
     """The loaded-over-initial diameter ratio of each of :data:`DIAMETERS` (see the module docstring)."""
+    return static_analysis(comm, geom, grid, pressures, log=log, dL_mm=dL_mm)["ratio"]
+
+
+def static_analysis(comm, geom, grid, pressures: DesignPressures, log=None, dL_mm: dict | None = None) -> dict:
+    """The wall of ``geom`` on ``grid`` stretched by its end displacements (the thesis', or ``dL_mm``
+    over them) and loaded in turn to ``P_DV``, ``P_LPV``, ``P_IUV`` (the module docstring): ``{"ratio":
+    the loaded-over-initial diameter of each of DIAMETERS, "shift_mm": the mean displacement (mm,
+    [x, y, z]) of the isthmus section DVin_0, the DV's insertion point, at P_IUV}``."""
     from dolfinx import fem
 
     from venosus.threed.dv_fsi import SectionDiameter
     from venosus.threed.wall_static import bifurcation_wall
 
-    wall, _ = bifurcation_wall(comm, geom, grid)
+    wall, _ = bifurcation_wall(comm, geom, grid, dL_mm=dL_mm)
     wall.log = log  # the load steps' progress (halvings, displacement-controlled steps)
     wall.stretch()
     V, umap = wall.W.sub(0).collapse()
@@ -122,11 +130,12 @@ def loaded_ratios(comm, geom, grid, pressures: DesignPressures, log=None) -> dic
         u = wall.w.x.array[np.asarray(umap)].reshape(-1, 3)[inner]
         d = np.concatenate(comm.allgather(u))
         out["D_DVin"] = float(np.mean([g.diameter(d) / g.reference for g in gauges.values()]))
+        shift = gauges[DVIN_SECTIONS[0]].shift(d) / MM
     finally:  # every rank here together: the wall's PETSc objects go now (StaticWall.close), then the rest
         wall.close()
         del wall
         gc.collect()
-    return out
+    return {"ratio": out, "shift_mm": [float(x) for x in shift]}
 
 
 def next_diameters(history: list, target: dict, update: str = "secant") -> dict[str, float]:
@@ -158,13 +167,15 @@ def next_diameters(history: list, target: dict, update: str = "secant") -> dict[
 
 def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: dict | None = None,
            rtol: float = 2e-3, max_iter: int = 8, log=None, dv_cells: float = 0.0,
-           resume: list | None = None, on_iteration=None, update: str = "secant") -> UnloadReport:
+           resume: list | None = None, on_iteration=None, update: str = "secant",
+           dL_mm: dict | None = None) -> UnloadReport:
     """The initial diameters of ``case`` on ``grid`` (see the module docstring); raises
     :class:`ConvergenceError` (with the iterations so far in ``partial``) when ``max_iter`` is reached.
 
     ``resume``: the ``history`` of an earlier run of the same problem; the fixed point goes on from its
     last iterations (they count towards ``max_iter``). ``update``: ``"secant"`` or ``"plain"``
-    (:func:`next_diameters`). ``on_iteration(history)`` is
+    (:func:`next_diameters`). ``dL_mm``: the wall's end displacements over the thesis'
+    (:func:`venosus.threed.wall_static.delta_l`). ``on_iteration(history)`` is
     called after every iteration (so that a stopped run keeps what it computed)."""
     from venosus.threed import mesh as mesh_mod
     from venosus.threed.geometry import Bifurcation
@@ -198,7 +209,7 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
     for it in range(len(history) + 1, max_iter + 1):
         try:
             geom, _ = mesh_mod.calibrated(comm, base.replace(**D0, **notch(D0)))
-            ratio = loaded_ratios(comm, geom, mesh_mod.dv_resolved(grid, dv_cells), pressures, log=log)
+            ratio = loaded_ratios(comm, geom, mesh_mod.dv_resolved(grid, dv_cells), pressures, log=log, dL_mm=dL_mm)
         except ComputationError as err:  # the trial geometry cannot be meshed, or its wall not loaded
             failed = ConvergenceError(f"unloaded geometry, iteration {it} (" + ", ".join(
                 f"{k} {D0[k]:.3f}" for k in DIAMETERS) + f" mm): {err}", iterations=it - 1, residual=residual)

@@ -45,11 +45,34 @@ def check_pressures(pressures_mmHg, flag: str = "--pressures") -> np.ndarray:
     return p
 
 
-def end_frames(geom: Bifurcation) -> tuple[EndFrame, ...]:
-    """The three end faces of the wall solid with the thesis' end displacements, in m."""
+#: the end displacements Delta L of Sec. 8.2.2 (mm), per end face
+DELTA_L_MM = {"IUV": INPUTS.dL_IUV_mm, "DV": INPUTS.dL_DV_mm, "LPV": INPUTS.dL_LPV_mm}
+#: the range an end displacement may take (mm): a choice, 0 to two thirds of the shortest vessel
+#: (L_LPV = 7.5 mm, Table 8.1), about three times the thesis' largest
+DELTA_L_RANGE_MM = (0.0, 5.0)
+
+
+def delta_l(values: dict | None, where: str = "Delta L") -> dict[str, float]:
+    """The end displacements (mm) with ``values`` (some or all of IUV, DV, LPV, mm) over the thesis'
+    (:data:`DELTA_L_MM`); a one-line InputError naming ``where`` for an unknown end or a value out of
+    :data:`DELTA_L_RANGE_MM`."""
+    out = dict(DELTA_L_MM)
+    lo, hi = DELTA_L_RANGE_MM
+    for k, v in (values or {}).items():
+        if k not in out:
+            raise InputError(f"{where}: unknown end {k!r}, expected {', '.join(FACES)}")
+        if not isinstance(v, (int, float)) or not np.isfinite(v) or not lo <= v <= hi:
+            raise InputError(f"{where}: {k} = {v!r} mm, expected {lo:g} ... {hi:g} mm")
+        out[k] = float(v)
+    return out
+
+
+def end_frames(geom: Bifurcation, dL_mm: dict | None = None) -> tuple[EndFrame, ...]:
+    """The three end faces of the wall solid with their end displacements (the thesis', or ``dL_mm``
+    over them: :func:`delta_l`), in m."""
     from venosus.threed.mesh import SOLID_TAGS
 
-    dL = {"IUV": INPUTS.dL_IUV_mm, "DV": INPUTS.dL_DV_mm, "LPV": INPUTS.dL_LPV_mm}
+    dL = delta_l(dL_mm)
     out = []
     for name, (c, n, r) in geom.faces().items():
         out.append(EndFrame(name, SOLID_TAGS[name], tuple(float(x) for x in c * MM),
@@ -68,20 +91,22 @@ def is_dv_wall(geom: Bifurcation, x_mm: np.ndarray) -> np.ndarray:
     return (~in_main) & (x @ geom.dv_direction > 0.0)
 
 
-def bifurcation_wall(comm, geom: Bifurcation, level, config: SolidConfig | None = None):
+def bifurcation_wall(comm, geom: Bifurcation, level, config: SolidConfig | None = None, dL_mm: dict | None = None):
     """The wall solid of ``geom`` on grid ``level`` as a :class:`StaticWall` and the mesh facts."""
     from venosus.threed.mesh import SOLID_TAGS, bifurcation_mesh
 
     data, facts = bifurcation_mesh(comm, geom, level, wall=True, solid_only=True)
-    wall, counts = wall_solid(geom, data.mesh, data.facet_tags, SOLID_TAGS["interface"], config)
+    wall, counts = wall_solid(geom, data.mesh, data.facet_tags, SOLID_TAGS["interface"], config, dL_mm)
     return wall, dict(facts, **counts)
 
 
-def wall_solid(geom: Bifurcation, mesh, facet_tags, inner: int, config: SolidConfig | None = None):
+def wall_solid(geom: Bifurcation, mesh, facet_tags, inner: int, config: SolidConfig | None = None,
+               dL_mm: dict | None = None):
     """The :class:`StaticWall` of a wall mesh of ``geom`` (the solid-only mesh, or the solid part of
     the conforming FSI mesh: :func:`venosus.threed.fsi_mesh.split`): the Table 8.2 material of each cell
     (:func:`is_dv_wall` of its midpoint), lumen surface tag ``inner``, the end frames of
-    :func:`end_frames`; with ``{"dv_cells", "cells"}`` (global counts)."""
+    :func:`end_frames` (``dL_mm``: end displacements over the thesis'); with ``{"dv_cells", "cells"}``
+    (global counts)."""
     from dolfinx import mesh as dmesh
 
     m, comm = mesh, mesh.comm
@@ -95,7 +120,7 @@ def wall_solid(geom: Bifurcation, mesh, facet_tags, inner: int, config: SolidCon
     mats = {MATERIAL_TAGS[k]: WallMaterial.from_thesis(k) for k in MATERIAL_TAGS}
     thin = min(geom.wall_thickness().values()) * MM
     counts = {"dv_cells": int(comm.allreduce(int(dv.sum()))), "cells": int(comm.allreduce(n_local))}
-    wall = StaticWall(m, tags, facet_tags, mats, int(inner), end_frames(geom), thin, config or SolidConfig())
+    wall = StaticWall(m, tags, facet_tags, mats, int(inner), end_frames(geom, dL_mm), thin, config or SolidConfig())
     return wall, counts
 
 

@@ -122,6 +122,27 @@ def test_resume_refuses_a_file_made_for_another_problem(tmp_path, capsys):
     rc = main(["dv", "unload", "--pressures-mmhg", "9.8,9.6,7.5", "--resume", str(f), "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert rc == 2 and "made at P_DV = 7.4 mmHg, this run has 7.5 mmHg" in err
+    # a file made on the thesis' end displacements does not resume a run on others
+    rc = main(base + ["--delta-l-mm", "1.2,1.6,0.6", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "made with delta_L_mm None, this run has {'IUV': 1.2, 'DV': 1.6, 'LPV': 0.6}" in err
+
+
+def test_the_end_displacements_an_initial_geometry_was_made_with():
+    """dv fsi takes the wall's end displacements from the dv unload file when --delta-l-mm is not given
+    (the unloaded geometry belongs to them); none recorded: the thesis'."""
+    import tempfile
+
+    from venosus.cli.dv_wall import initial_delta_l
+    from venosus.threed.wall_static import DELTA_L_MM
+
+    with tempfile.TemporaryDirectory() as d:
+        from pathlib import Path
+
+        assert initial_delta_l(_write(Path(d))) is None
+        assert initial_delta_l(_write(Path(d), delta_L_mm={"DV": 1.1})) == {**DELTA_L_MM, "DV": 1.1}
+        with pytest.raises(InputError, match=r"delta_L_mm: LPV = -1 mm"):
+            initial_delta_l(_write(Path(d), delta_L_mm={"LPV": -1}))
 
 
 def test_the_secant_update_reaches_the_fixed_point_in_fewer_iterations(monkeypatch):

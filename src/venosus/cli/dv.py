@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import pathlib
 
-from venosus.cli import dv_calibrate, dv_flow, dv_fsi, dv_wall
+from venosus.cli import dv_calibrate, dv_flow, dv_fsi, dv_stretch, dv_wall
 from venosus.cli.dv_common import geometry as _geometry
 from venosus.cli.dv_common import grid_level as _grid
 from venosus.cli.dv_common import int_in as _int_in
@@ -143,6 +143,9 @@ def register(sub) -> None:
     u.add_argument("--resume", metavar="FILE", default="",
                    help="go on from the last iteration of an earlier run's initial_geometry.json (same case, grid, "
                         "--dv-cells and pressures; it is written after every iteration)")
+    u.add_argument("--delta-l-mm", metavar="IUV,DV,LPV", default="",
+                   help="the wall's end displacements in mm (default: Sec. 8.2.2's 1.6,1.6,0.6; 'dv stretch' "
+                        "calibrates them)")
     u.add_argument("--out", default="dv_unload", metavar="DIR", help="output folder (default: dv_unload)")
     u.set_defaults(func=dv_wall.unload)
 
@@ -165,5 +168,6 @@ def register(sub) -> None:
     c.set_defaults(func=_cfd)
 
     dv_fsi.register(dv)
+    dv_stretch.register(dv)
 
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

@@ -52,3 +52,19 @@ def overrides(args) -> dict[str, float]:
             raise InputError(f"--set {k}={v}: {reason}")
         overrides[k] = value
     return overrides
+
+
+def delta_l_flag(text: str) -> dict[str, float] | None:
+    """``--delta-l-mm IUV,DV,LPV``: the wall's three end displacements (mm), checked against their
+    range (:func:`venosus.threed.wall_static.delta_l`); ``""``: None (the thesis' or a file's)."""
+    if not text:
+        return None
+    from venosus.threed.wall_static import FACES, delta_l
+
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != len(FACES):
+        raise InputError(f"--delta-l-mm {text!r}: expected three lengths {','.join(FACES)} in mm")
+    return delta_l(dict(zip(FACES, values)), "--delta-l-mm")

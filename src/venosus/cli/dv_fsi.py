@@ -21,7 +21,7 @@ import pathlib
 from dataclasses import asdict
 
 from venosus.cli import dv_flow
-from venosus.cli.dv_common import int_in
+from venosus.cli.dv_common import delta_l_flag, int_in
 from venosus.cli.fsi import COUPLINGS, REUSE_DEFAULT, algorithm, coupling_flags
 from venosus.coupling.quasi_static import QuasiStatic
 from venosus.errors import InputError
@@ -56,6 +56,9 @@ def register(dv) -> None:
     f.add_argument("--initial-geometry", metavar="FILE", default="",
                    help="the initial diameters of 'dv unload' (initial_geometry.json); --set items win over them "
                         "(default: Table 8.4's diameters as the initial geometry)")
+    f.add_argument("--delta-l-mm", metavar="IUV,DV,LPV", default="",
+                   help="the wall's end displacements in mm (default: those --initial-geometry was made with, else "
+                        "Sec. 8.2.2's 1.6,1.6,0.6; 'dv stretch' calibrates them)")
     f.add_argument("--checkpoint-every", type=int, default=10, metavar="N",
                    help="write checkpoint/ every N steps, 0: never (default: 10)")
     f.add_argument("--resume", action="store_true", help="continue from --out's checkpoint/")
@@ -83,15 +86,19 @@ def cmd_fsi(args) -> int:
     from venosus.io.outputs import output_dir
     from venosus.threed.dv_fsi import DVFSI
     from venosus.threed import dv_fsi_run
+    from venosus.threed.wall_static import delta_l
 
     cfg, ends_cal = dv_flow.flow_config(args, 1)  # a truncated FSI summary holds counts, no splined columns
+    s = check(args)
+    dL = delta_l_flag(args.delta_l_mm)
     if args.initial_geometry:
         from dataclasses import replace
 
-        from venosus.cli.dv_wall import initial_geometry
+        from venosus.cli.dv_wall import initial_delta_l, initial_geometry
 
         cfg = replace(cfg, geometry={**initial_geometry(args.initial_geometry, args.case), **cfg.geometry})
-    s = check(args)
+        dL = dL or initial_delta_l(args.initial_geometry)  # the wall the initial geometry was unloaded with
+    s["delta_L_mm"] = delta_l(dL)
     start = None
     if args.start == "steady":
         from dataclasses import replace
@@ -112,7 +119,7 @@ def cmd_fsi(args) -> int:
     say(f"lumped ends: {dv_flow.dv_calibrate.describe(ends_cal)}")
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)
     model = DVFSI(comm, cfg, algorithm(s), Linear(), Convergence(criterion, max_iterations=s["max_iterations"]),
-                  rho_inf=s["rho_inf"], log=say)
+                  rho_inf=s["rho_inf"], log=say, delta_l_mm=s["delta_L_mm"])
     try:
         res = dv_fsi_run.run(model, cfg, pathlib.Path(out), checkpoint_every=s["checkpoint_every"],
                              resume=args.resume, settings=settings, start=start, log=say)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from venosus.cli.dv_common import geometry, grid_level
+from venosus.cli.dv_common import delta_l_flag, geometry, grid_level
 from venosus.errors import InputError
 from venosus.io.outputs import output_dir
 from venosus.io.schema import check_number
@@ -54,22 +54,13 @@ def unload(args) -> int:
 
     from venosus.cli.dv_common import overrides
     from venosus.errors import ConvergenceError
-    from venosus.threed import calibration as cal
-    from venosus.threed.unloaded import DesignPressures, unload as find
+    from venosus.threed.unloaded import unload as find
     from venosus.units import MMHG
 
     geometry(args)
     grid_level(args)
-    if args.pressures_mmhg:
-        values = _pressure_list(args.pressures_mmhg, "--pressures-mmhg")
-        if len(values) != 3:
-            raise InputError(f"--pressures-mmhg {args.pressures_mmhg!r}: expected P_IUV,P_LPV,P_DV (three values)")
-        pressures = DesignPressures(*(v * MMHG for v in values))
-        source = "--pressures-mmhg"
-    else:
-        data = cal.load(args.ends or None)
-        pressures = DesignPressures.from_calibration(data)
-        source = f"the cycle-mean face pressures of the last run of {args.ends or 'the packaged calibration'}"
+    pressures, source = design_pressures(args)
+    dL = delta_l_flag(args.delta_l_mm)
     out = output_dir(args.out, files=("initial_geometry.json",))
     comm = MPI.COMM_WORLD
     say = (lambda m: print(m, flush=True)) if comm.rank == 0 else (lambda m: None)
@@ -79,6 +70,8 @@ def unload(args) -> int:
     head = {"case": args.case, "grid": args.grid, "dv_cells_across": args.dv_cells,
             "design_pressures_mmHg": {k: getattr(pressures, k) / MMHG for k in ("P_IUV", "P_LPV", "P_DV")},
             "pressures_from": source}
+    if dL is not None:  # the wall's end displacements, when not the thesis'
+        head["delta_L_mm"] = dL
     check_number(args.rtol, "--rtol", lo=1e-6, hi=0.1)
     resume = _resume_history(args.resume, head) if args.resume else None
 
@@ -89,7 +82,7 @@ def unload(args) -> int:
 
     try:
         rep = find(comm, args.case, args.grid, pressures, overrides(args), log=say, dv_cells=args.dv_cells,
-                   rtol=args.rtol, resume=resume, on_iteration=keep)
+                   rtol=args.rtol, resume=resume, on_iteration=keep, dL_mm=dL)
     except ConvergenceError as err:  # a failed calibration keeps what it measured
         if comm.rank == 0:
             (out / "initial_geometry.json").write_text(json.dumps(
@@ -104,6 +97,23 @@ def unload(args) -> int:
     say(f"initial diameters after {rep.iterations} iterations (change {rep.residual:.1e}): {flags}; "
         f"written to {out / 'initial_geometry.json'} (dv fsi --initial-geometry)")
     return 0
+
+
+def design_pressures(args):
+    """The design pressures of ``--pressures-mmhg`` or of the calibration ``--ends`` (packaged by
+    default), and where they came from (dv unload, dv stretch)."""
+    from venosus.threed import calibration as cal
+    from venosus.threed.unloaded import DesignPressures
+    from venosus.units import MMHG
+
+    if args.pressures_mmhg:
+        values = _pressure_list(args.pressures_mmhg, "--pressures-mmhg")
+        if len(values) != 3:
+            raise InputError(f"--pressures-mmhg {args.pressures_mmhg!r}: expected P_IUV,P_LPV,P_DV (three values)")
+        return DesignPressures(*(v * MMHG for v in values)), "--pressures-mmhg"
+    data = cal.load(args.ends or None)
+    return (DesignPressures.from_calibration(data),
+            f"the cycle-mean face pressures of the last run of {args.ends or 'the packaged calibration'}")
 
 
 def _read_json(path: str, flag: str):
@@ -122,9 +132,9 @@ def _resume_history(path: str, head: dict) -> list:
     data = _read_json(path, "--resume")
     if not isinstance(data, dict) or not isinstance(data.get("history"), list) or not data["history"]:
         raise InputError(f"--resume {path}: expected the initial_geometry.json of 'dv unload' with a non-empty 'history'")
-    for key in ("case", "grid", "dv_cells_across"):
-        if data.get(key) != head[key]:
-            raise InputError(f"--resume {path}: made with {key} {data.get(key)}, this run has {head[key]}")
+    for key in ("case", "grid", "dv_cells_across", "delta_L_mm"):
+        if data.get(key) != head.get(key):
+            raise InputError(f"--resume {path}: made with {key} {data.get(key)}, this run has {head.get(key)}")
     mine, theirs = head["design_pressures_mmHg"], data.get("design_pressures_mmHg") or {}
     for k, v in mine.items():
         if not isinstance(theirs.get(k), (int, float)) or abs(theirs[k] - v) > 1e-6 * max(1.0, abs(v)):
@@ -172,3 +182,17 @@ def initial_geometry(path: str, case: int) -> dict[str, float]:
             raise InputError(f"--initial-geometry {path}: set.{k} = {v!r} is not a valid geometry parameter")
         out[k] = float(v)
     return out
+
+
+def initial_delta_l(path: str) -> dict[str, float] | None:
+    """The end displacements (mm) a ``dv unload`` file was made with (its ``delta_L_mm``; None: the
+    thesis'), checked (one-line InputError naming the file)."""
+    from venosus.threed.wall_static import delta_l
+
+    data = _read_json(path, "--initial-geometry")
+    dL = data.get("delta_L_mm") if isinstance(data, dict) else None
+    if dL is None:
+        return None
+    if not isinstance(dL, dict):
+        raise InputError(f"--initial-geometry {path}: delta_L_mm = {dL!r}, expected an object IUV, DV, LPV (mm)")
+    return delta_l(dL, f"--initial-geometry {path}: delta_L_mm")

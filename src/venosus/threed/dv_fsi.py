@@ -113,10 +113,12 @@ class SectionDiameter:
 class DVFSI:
     """The coupled bifurcation of ``cfg`` (a :class:`venosus.threed.cfd.CFDConfig`: case, grid, step,
     ends) with the coupling components ``algorithm``, ``predictor``, ``convergence``; the wall's
-    ``rho_inf``. Attributes: ``geom, calibration, facts, ns, motion, wall, ends, samplers, diameters,
-    fluid, solid, coupled, nodes_u, nodes_p, t_setup`` and :attr:`dofs`."""
+    ``rho_inf``; the wall's end displacements ``delta_l_mm`` (mm per end over Sec. 8.2.2's). Attributes:
+    ``geom, calibration, facts, ns, motion, wall, ends, samplers, diameters, fluid, solid, coupled,
+    nodes_u, nodes_p, t_setup, delta_l_mm`` and :attr:`dofs`."""
 
-    def __init__(self, comm, cfg, algorithm, predictor, convergence, *, rho_inf: float = RHO_INF, log=None):
+    def __init__(self, comm, cfg, algorithm, predictor, convergence, *, rho_inf: float = RHO_INF, log=None,
+                 delta_l_mm: dict | None = None):
         from venosus.coupling import CoupledSolver
         from venosus.thesis import case_inputs
         from venosus.threed import ends as ends_mod
@@ -130,7 +132,7 @@ class DVFSI:
         from venosus.threed.mesh_motion import MeshMotion
         from venosus.threed.post import Section, SectionSampler
         from venosus.threed.solid_dynamic import DynamicWall
-        from venosus.threed.wall_static import wall_solid
+        from venosus.threed.wall_static import delta_l, wall_solid
 
         say = log or (lambda m: None)
         t0 = time.perf_counter()
@@ -151,8 +153,10 @@ class DVFSI:
         self.ns = ns = fluid.NavierStokes(fm, ff, FACES, WALL, params, outlets=("IUV", "DV", "LPV"),
                                           no_tangential=("IUV",))
         self.motion = MeshMotion(fm, ff, WALL, (), fluid=ns, sliding=tuple(FACES.values()))
-        static, counts = wall_solid(self.geom, sm, sf, WALL)
-        say(f"wall: {counts['cells']} cells ({counts['dv_cells']} DV); stretching the ends by Delta L")
+        self.delta_l_mm = delta_l(delta_l_mm)
+        static, counts = wall_solid(self.geom, sm, sf, WALL, dL_mm=self.delta_l_mm)
+        say(f"wall: {counts['cells']} cells ({counts['dv_cells']} DV); stretching the ends by Delta L "
+            + ", ".join(f"{k} {v:.3f}" for k, v in self.delta_l_mm.items()) + " mm")
         static.stretch()
         self.wall = DynamicWall(static, rho_inf=rho_inf, jacobian="lagged")
         self.facts = dict(facts, solid_cells=counts["cells"], solid_dv_cells=counts["dv_cells"])

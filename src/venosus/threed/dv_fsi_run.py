@@ -177,7 +177,8 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
                 "truncated": sched.truncated, "calibration": cfg.calibration or None,
                 "sections_sampled": "on the reference mesh (ALE map of the section points)",
                 "wall": {"material": "Eq. 8.12, Table 8.2", "rho_inf": model.wall.rho_inf, "jacobian": "lagged",
-                         "end_displacements": "Delta L applied at zero pressure before the run"}}
+                         "end_displacements": "Delta L applied at zero pressure before the run",
+                         "delta_L_mm": model.delta_l_mm}}
     if failure is not None:
         summary["error"] = str(failure)
     done = [str(out / "history.csv")]

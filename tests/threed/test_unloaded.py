@@ -170,3 +170,33 @@ def test_the_secant_update_reaches_the_fixed_point_in_fewer_iterations(monkeypat
     assert runs["secant"].iterations <= runs["plain"].iterations - 3
     with pytest.raises(InputError, match="update 'newton'"):
         unloaded.next_diameters(runs["plain"].history, {k: 1.0 for k in unloaded.DIAMETERS}, "newton")
+
+
+def test_a_fixed_point_started_from_another_grids_diameters_analyses_them_first(monkeypatch, tmp_path, capsys):
+    """``start`` (dv unload --start-from FILE: another grid's result) is the first geometry analysed;
+    with constant ratios the result is D_target / r all the same. The CLI refuses a file made at other
+    pressures, and --start-from with --resume."""
+    from venosus.threed import mesh as mesh_mod
+    from venosus.threed import unloaded
+    from venosus.threed.geometry import Bifurcation
+
+    ratio = {"D_IUV": 1.5, "D_LPV": 1.4, "D_DVin": 2.0, "D_DVout": 1.6}
+    seen = []
+    monkeypatch.setattr(mesh_mod, "calibrated", lambda comm, g: (seen.append(g) or g, None))
+    monkeypatch.setattr(unloaded, "loaded_ratios", lambda comm, geom, grid, p, log=None, dL_mm=None: dict(ratio))
+    p = DesignPressures(9.8 * MMHG, 9.6 * MMHG, 7.4 * MMHG)
+    start = {"D_IUV": 4.1, "D_LPV": 2.4, "D_DVin": 1.06, "D_DVout": 1.78}
+    rep = unloaded.unload(MPI.COMM_WORLD, 2, 1, p, start=start)
+    assert {k: getattr(seen[0], k) for k in start} == pytest.approx(start, rel=1e-12)
+    base = Bifurcation.from_case(2)
+    assert rep.converged and all(rep.D0_mm[k] == pytest.approx(getattr(base, k) / r, rel=1e-12) for k, r in ratio.items())
+    f = tmp_path / "n3.json"
+    f.write_text(json.dumps({"case": 2, "grid": 1, "dv_cells_across": 3.0,
+                             "design_pressures_mmHg": {"P_IUV": 9.8, "P_LPV": 9.6, "P_DV": 7.4},
+                             "history": [{"D0_mm": start, "ratio": ratio, "change": 0.01}]}))
+    rc = main(["dv", "unload", "--pressures-mmhg", "9.8,9.6,7.5", "--start-from", str(f), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--start-from" in err and "made at P_DV = 7.4 mmHg, this run has 7.5 mmHg" in err
+    rc = main(["dv", "unload", "--pressures-mmhg", "9.8,9.6,7.4", "--start-from", str(f), "--resume", str(f),
+               "--dv-cells", "3", "--out", str(tmp_path / "o")])
+    assert rc == 2 and "give one" in capsys.readouterr().err

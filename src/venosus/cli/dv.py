@@ -143,6 +143,9 @@ def register(sub) -> None:
     u.add_argument("--resume", metavar="FILE", default="",
                    help="go on from the last iteration of an earlier run's initial_geometry.json (same case, grid, "
                         "--dv-cells and pressures; it is written after every iteration)")
+    u.add_argument("--start-from", metavar="FILE", default="",
+                   help="start from the last initial diameters of another run's initial_geometry.json (e.g. another "
+                        "grid's; same case geometry, pressures and --delta-l-mm)")
     u.add_argument("--delta-l-mm", metavar="IUV,DV,LPV", default="",
                    help="the wall's end displacements in mm (default: Sec. 8.2.2's 1.6,1.6,0.6; 'dv stretch' "
                         "calibrates them)")

@@ -74,6 +74,9 @@ def unload(args) -> int:
         head["delta_L_mm"] = dL
     check_number(args.rtol, "--rtol", lo=1e-6, hi=0.1)
     resume = _resume_history(args.resume, head) if args.resume else None
+    if args.start_from and args.resume:
+        raise InputError("--start-from and --resume: give one (a resume goes on from its own last iteration)")
+    start = _start_diameters(args.start_from, head) if args.start_from else None
 
     def keep(history):  # after every iteration: a stopped run keeps what it computed
         if comm.rank == 0:
@@ -82,7 +85,7 @@ def unload(args) -> int:
 
     try:
         rep = find(comm, args.case, args.grid, pressures, overrides(args), log=say, dv_cells=args.dv_cells,
-                   rtol=args.rtol, resume=resume, on_iteration=keep, dL_mm=dL)
+                   rtol=args.rtol, resume=resume, on_iteration=keep, dL_mm=dL, start=start)
     except ConvergenceError as err:  # a failed calibration keeps what it measured
         if comm.rank == 0:
             (out / "initial_geometry.json").write_text(json.dumps(
@@ -155,6 +158,30 @@ def geometry_difference(a: int, b: int) -> str:
         if ra[k] != rb[k]:
             return f"{k} is {rb[k]:g}, not {ra[k]:g}"
     return ""
+
+
+def _start_diameters(path: str, head: dict) -> dict[str, float]:
+    """``--start-from``: the initial diameters (mm) of the last iteration of another ``dv unload`` file of
+    the same case geometry, pressures and end displacements (another grid's, say)."""
+    from venosus.threed.unloaded import DIAMETERS
+
+    data = _read_json(path, "--start-from")
+    hist = data.get("history") if isinstance(data, dict) else None
+    if not isinstance(hist, list) or not hist or not isinstance(hist[-1].get("D0_mm"), dict):
+        raise InputError(f"--start-from {path}: expected the initial_geometry.json of 'dv unload' with iterations")
+    differ = geometry_difference(data.get("case"), head["case"]) if data.get("case") in range(1, 10) else "case"
+    if differ or data.get("delta_L_mm") != head.get("delta_L_mm"):
+        raise InputError(f"--start-from {path}: made for case {data.get('case')} with delta_L_mm "
+                         f"{data.get('delta_L_mm')}; this run is case {head['case']} with {head.get('delta_L_mm')}")
+    mine, theirs = head["design_pressures_mmHg"], data.get("design_pressures_mmHg") or {}
+    for k, v in mine.items():
+        if not isinstance(theirs.get(k), (int, float)) or abs(theirs[k] - v) > 1e-6 * max(1.0, abs(v)):
+            raise InputError(f"--start-from {path}: made at {k} = {theirs.get(k)} mmHg, this run has {v:.6g} mmHg")
+    last = hist[-1]["D0_mm"]
+    try:
+        return {k: float(last[k]) for k in DIAMETERS}
+    except (KeyError, TypeError, ValueError):
+        raise InputError(f"--start-from {path}: its last iteration lacks D0_mm of " + ", ".join(DIAMETERS)) from None
 
 
 def initial_geometry(path: str, case: int) -> dict[str, float]:

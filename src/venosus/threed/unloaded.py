@@ -168,14 +168,15 @@ def next_diameters(history: list, target: dict, update: str = "secant") -> dict[
 def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: dict | None = None,
            rtol: float = 2e-3, max_iter: int = 8, log=None, dv_cells: float = 0.0,
            resume: list | None = None, on_iteration=None, update: str = "secant",
-           dL_mm: dict | None = None) -> UnloadReport:
+           dL_mm: dict | None = None, start: dict | None = None) -> UnloadReport:
     """The initial diameters of ``case`` on ``grid`` (see the module docstring); raises
     :class:`ConvergenceError` (with the iterations so far in ``partial``) when ``max_iter`` is reached.
 
     ``resume``: the ``history`` of an earlier run of the same problem; the fixed point goes on from its
     last iterations (they count towards ``max_iter``). ``update``: ``"secant"`` or ``"plain"``
     (:func:`next_diameters`). ``dL_mm``: the wall's end displacements over the thesis'
-    (:func:`venosus.threed.wall_static.delta_l`). ``on_iteration(history)`` is
+    (:func:`venosus.threed.wall_static.delta_l`). ``start``: the first iteration's ``D0`` (mm, each of
+    :data:`DIAMETERS`; e.g. another grid's result) instead of the target. ``on_iteration(history)`` is
     called after every iteration (so that a stopped run keeps what it computed)."""
     from venosus.threed import mesh as mesh_mod
     from venosus.threed.geometry import Bifurcation
@@ -183,6 +184,12 @@ def unload(comm, case: int, grid: int, pressures: DesignPressures, overrides: di
     base = Bifurcation.from_case(case, **(overrides or {}))
     target = {k: float(getattr(base, k)) for k in DIAMETERS}
     D0 = dict(target)
+    if start is not None and not resume:
+        try:
+            D0 = {k: float(start[k]) for k in DIAMETERS}
+        except (KeyError, TypeError, ValueError):
+            raise InputError("unloaded geometry: the start needs the initial diameters " + ", ".join(DIAMETERS)
+                             + " (mm)") from None
     history, residual = [dict(h) for h in (resume or [])], np.inf
 
     def notch(D):  # the notch fillet inflates with the isthmus (module docstring)

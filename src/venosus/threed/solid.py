@@ -43,8 +43,8 @@ import numpy as np
 
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed.solid_forms import (LAGGED, PENALTY_FACTOR, WallMaterial, destroy_problem,  # noqa: F401
-                                        end_penalty, first_piola, follower_load, newton_options,
-                                        penalty_modulus, pressure_stress, strain_energy)
+                                        end_penalty, follower_load, newton_options, penalty_modulus,
+                                        strain_energy)
 from venosus.threed.solid_increments import walk
 from venosus.units import MMHG
 
@@ -145,16 +145,15 @@ class StaticWall:
         self.w = fem.Function(self.W)
         u, p = ufl.split(self.w)
         test = ufl.TestFunction(self.W)
-        v, q = ufl.split(test)
+        v, _ = ufl.split(test)
         dx = ufl.Measure("dx", domain=mesh, subdomain_data=self.cell_tags,
                          metadata={"quadrature_degree": cfg.quadrature_degree})
         ds = ufl.Measure("ds", domain=mesh, subdomain_data=self.facet_tags,
                          metadata={"quadrature_degree": cfg.quadrature_degree})
         F = ufl.Identity(3) + ufl.grad(u)
-        J = ufl.det(F)
-        # the variation of int psi(C) dx - int p (J - 1) dx, with the stresses in closed form
-        stress = sum(ufl.inner(first_piola(F, m), ufl.grad(v)) * dx(tag) for tag, m in self.materials.items())
-        variation = stress - ufl.inner(pressure_stress(p, F), ufl.grad(v)) * dx - q * (J - 1) * dx
+        C, J = F.T * F, ufl.det(F)
+        energy = sum(strain_energy(C, m) * dx(tag) for tag, m in self.materials.items())
+        Pi = energy - p * (J - 1) * dx
         self.P = fem.Constant(mesh, 0.0)
         #: a non-uniform part of the lumen pressure (P1, Pa; zero unless :meth:`load_field` sets it)
         self.P_field = fem.Function(fem.functionspace(mesh, ("Lagrange", 1)))
@@ -167,7 +166,7 @@ class StaticWall:
         self.normal_form = fem.form(-ufl.dot(v, N) * ds(self.inner))  # N of the solid: into the lumen
         self.inner_area = mesh.comm.allreduce(fem.assemble_scalar(fem.form(1.0 * ds(self.inner))))
         constraint = end_penalty(mesh, self.ends, penalty_modulus(self), self.s, u, v, ds)
-        residual = variation + load + constraint
+        residual = ufl.derivative(Pi, self.w, test) + load + constraint
         self.problem = NonlinearProblem(
             residual, self.w, petsc_options_prefix="venosus_solid_",
             form_compiler_options={"quadrature_degree": cfg.quadrature_degree},

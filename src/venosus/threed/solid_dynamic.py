@@ -42,7 +42,6 @@ import numpy as np
 from venosus.errors import ConvergenceError, InputError
 from venosus.threed.solid import (LAGGED, StaticWall, destroy_problem, end_penalty, follower_load, newton_options,
                                   penalty_modulus, strain_energy)
-from venosus.threed.solid_forms import first_piola, pressure_stress
 
 #: wall density of Sec. 8.2.2 (kg/m^3)
 WALL_DENSITY = 1200.0
@@ -328,10 +327,12 @@ class DynamicWall(AlphaWall):
         u_m = (1 - c["af"]) * u + c["af"] * self.u_n
         P_m = (1 - c["af"]) * self.P_new + c["af"] * self.P_n
         I3 = ufl.Identity(3)
-        Fm = I3 + ufl.grad(u_m)
-        stress = sum(ufl.inner(first_piola(Fm, m), ufl.grad(v)) * dx(tag) for tag, m in static.materials.items())
+        Fm = ufl.variable(I3 + ufl.grad(u_m))
+        Jm = ufl.det(Fm)
+        stress = sum(ufl.inner(ufl.diff(strain_energy(Fm.T * Fm, m), Fm), ufl.grad(v)) * dx(tag)
+                     for tag, m in static.materials.items())
         residual = (c["rho"] * ufl.dot(a_m, v) * dx + stress
-                    - ufl.inner(pressure_stress(p, Fm), ufl.grad(v)) * dx
+                    - p * Jm * ufl.inner(ufl.inv(Fm).T, ufl.grad(v)) * dx
                     - q * (ufl.det(I3 + ufl.grad(u)) - 1) * dx
                     + follower_load(mesh, P_m, Fm, v, ds(static.inner))
                     + end_penalty(mesh, static.ends, penalty_modulus(static), c["s"], u, v, ds))

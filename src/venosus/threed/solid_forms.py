@@ -38,39 +38,13 @@ def strain_energy(C, m: WallMaterial):
     return m.c1 * x + m.k1 / (2 * m.k2) * (ufl.exp(m.k2 * x ** 2) - 1)
 
 
-def dpsi_dI1(I1, m: WallMaterial):
-    """``d psi / d I1`` of Eq. 8.12, ``c1 + k1 (I1 - 3) exp(k2 (I1 - 3)^2)`` (Pa), a UFL expression."""
-    import ufl
-
-    x = I1 - 3
-    return m.c1 + m.k1 * x * ufl.exp(m.k2 * x ** 2)
-
-
-def first_piola(F, m: WallMaterial):
-    """The first Piola-Kirchhoff stress of :func:`strain_energy`, ``d psi / d F = 2 psi'(I1) F``
-    (Eq. 8.12 depends on ``C`` through ``I1 = tr C = F : F`` alone), in closed form. It is what UFL's
-    derivative of the energy gives (tested), with a cheaper kernel: on the DV tube of the tests
-    (1 465 curved P2-P1 cells) the residual assembled 2.0x and the Jacobian 1.5x faster."""
-    import ufl
-
-    return 2 * dpsi_dI1(ufl.inner(F, F), m) * F
-
-
-def pressure_stress(p, F):
-    """The incompressibility multiplier's stress ``p J F^-T = p cof F`` (the derivative of
-    ``p (J - 1)`` with respect to ``F``), with the cofactor in closed form."""
-    import ufl
-
-    return p * ufl.cofac(F)
-
-
 def follower_load(mesh, P, F, v, ds_inner):
     """The lumen pressure ``P`` as a follower load on the reference surface, ``int P J F^-T N . v dA``
     (its sign as a residual term: the pressure pushes the wall outwards)."""
     import ufl
 
     N = ufl.FacetNormal(mesh)
-    return P * ufl.dot(ufl.cofac(F) * N, v) * ds_inner  # J F^-T = cof F, in closed form
+    return P * ufl.det(F) * ufl.dot(ufl.inv(F).T * N, v) * ds_inner
 
 
 def penalty_modulus(wall) -> float:

@@ -104,7 +104,7 @@ def stretch(args) -> int:
 
 def _resume(path: str, head: dict) -> list:
     """The analyses of an earlier ``end_stretch.json`` of the same problem (``--resume``)."""
-    from venosus.cli.dv_wall import _read_json
+    from venosus.cli.dv_wall import _read_json, same_pressures
 
     data = _read_json(path, "--resume")
     if not isinstance(data, dict) or not isinstance(data.get("history"), list):
@@ -112,8 +112,5 @@ def _resume(path: str, head: dict) -> list:
     for key in ("case", "grid", "dv_cells_across", "set", "start_mm"):
         if data.get(key) != head[key]:
             raise InputError(f"--resume {path}: made with {key} {data.get(key)}, this run has {head[key]}")
-    mine, theirs = head["design_pressures_mmHg"], data.get("design_pressures_mmHg") or {}
-    for k, v in mine.items():
-        if not isinstance(theirs.get(k), (int, float)) or abs(theirs[k] - v) > 1e-6 * max(1.0, abs(v)):
-            raise InputError(f"--resume {path}: made at {k} = {theirs.get(k)} mmHg, this run has {v:.6g} mmHg")
+    same_pressures(data, head, f"--resume {path}")
     return data["history"]

@@ -130,6 +130,15 @@ def _read_json(path: str, flag: str):
         raise InputError(f"{flag} {path}: cannot read it as JSON ({exc})") from None
 
 
+def same_pressures(data: dict, head: dict, where: str) -> None:
+    """A one-line InputError naming ``where`` unless the file record ``data`` was made at the design
+    pressures of ``head`` (``design_pressures_mmHg``, to 1e-6 relative)."""
+    mine, theirs = head["design_pressures_mmHg"], data.get("design_pressures_mmHg") or {}
+    for k, v in mine.items():
+        if not isinstance(theirs.get(k), (int, float)) or abs(theirs[k] - v) > 1e-6 * max(1.0, abs(v)):
+            raise InputError(f"{where}: made at {k} = {theirs.get(k)} mmHg, this run has {v:.6g} mmHg")
+
+
 def _resume_history(path: str, head: dict) -> list:
     """The ``history`` of an earlier ``dv unload`` file made for the same problem (``--resume``)."""
     data = _read_json(path, "--resume")
@@ -138,10 +147,7 @@ def _resume_history(path: str, head: dict) -> list:
     for key in ("case", "grid", "dv_cells_across", "delta_L_mm"):
         if data.get(key) != head.get(key):
             raise InputError(f"--resume {path}: made with {key} {data.get(key)}, this run has {head.get(key)}")
-    mine, theirs = head["design_pressures_mmHg"], data.get("design_pressures_mmHg") or {}
-    for k, v in mine.items():
-        if not isinstance(theirs.get(k), (int, float)) or abs(theirs[k] - v) > 1e-6 * max(1.0, abs(v)):
-            raise InputError(f"--resume {path}: made at {k} = {theirs.get(k)} mmHg, this run has {v:.6g} mmHg")
+    same_pressures(data, head, f"--resume {path}")
     return data["history"]
 
 
@@ -173,10 +179,7 @@ def _start_diameters(path: str, head: dict) -> dict[str, float]:
     if differ or data.get("delta_L_mm") != head.get("delta_L_mm"):
         raise InputError(f"--start-from {path}: made for case {data.get('case')} with delta_L_mm "
                          f"{data.get('delta_L_mm')}; this run is case {head['case']} with {head.get('delta_L_mm')}")
-    mine, theirs = head["design_pressures_mmHg"], data.get("design_pressures_mmHg") or {}
-    for k, v in mine.items():
-        if not isinstance(theirs.get(k), (int, float)) or abs(theirs[k] - v) > 1e-6 * max(1.0, abs(v)):
-            raise InputError(f"--start-from {path}: made at {k} = {theirs.get(k)} mmHg, this run has {v:.6g} mmHg")
+    same_pressures(data, head, f"--start-from {path}")
     last = hist[-1]["D0_mm"]
     try:
         return {k: float(last[k]) for k in DIAMETERS}

@@ -202,6 +202,8 @@ def test_calibrate_from_a_run_of_another_case_is_refused(tmp_path, capsys, no_me
     (["--case", "12"], "case"), (["--ends", "nope.json"], "nope.json"),
     (["--static-steps", "4"], "--static-steps 4: only with --start steady"),
     (["--start", "steady", "--static-steps", "0"], "--static-steps 0"),
+    (["--delta-l-mm", "1.6,1.6"], "--delta-l-mm '1.6,1.6': expected three lengths"),
+    (["--delta-l-mm", "1.6,-1,0.6"], "--delta-l-mm: DV = -1.0 mm, expected 0 ... 5 mm"),
 ])
 def test_fsi_bad_arguments_exit_2_before_meshing(tmp_path, capsys, no_meshing, argv, needle):
     err = one_line_error(capsys, ["dv", "fsi", *argv, "--out", str(tmp_path / "o")])

@@ -190,7 +190,7 @@ class _Fakes:
         self.comm, self.coupled, self.ns, self.motion = Comm(), Coupled(), ns, Motion()
         self.samplers = {k: Sampler() for k in ("DVin_0", "DVin_1", "DVin_2", "DVout", "IUV", "LPV")}
         self.diameters = {"DVin_0": None}
-        self.wall = NS(reports=[], jacobians=1, rescued=[0.01], rho_inf=0.9)
+        self.wall = NS(reports=[], jacobians=1, rescued=[0.01], tries={"first": 2, "retry": 0, "full Newton": 1}, rho_inf=0.9)
         self.delta_l_mm = {"IUV": 1.6, "DV": 1.2, "LPV": 0.6}
         self.fluid = NS(solve=lambda x: x, flow_iterations=[3, 2])
         self.solid = NS(solve=lambda x: x)
@@ -233,6 +233,7 @@ def test_a_failed_step_keeps_the_steps_done_and_says_so(tmp_path, monkeypatch):
     assert s["status"] == "failed" and not s["converged"] and s["steps"] == 2 and "coupling step 3" in s["error"]
     # the wall solves that full Newton rescued (the stand-in wall says one, ending at 10 ms)
     assert s["timing"]["solid_rescues"] == 1 and s["timing"]["solid_rescued_t_s"] == [0.01]
+    assert s["timing"]["solid_tries"] == {"first": 2, "retry": 0, "full Newton": 1}
     assert s["wall"]["delta_L_mm"] == {"IUV": 1.6, "DV": 1.2, "LPV": 0.6}
 
 

@@ -179,21 +179,65 @@ def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(
     w = wall(data, jacobian="lagged")
     real, calls = DynamicWall._newton, []
 
-    def newton(self, dt, predict=True):
+    def newton(self, dt, predict=True, start=None):
         calls.append(predict)
-        if predict and len(calls) <= 2:
+        if len(calls) <= 2:
             return False, 3, 1e7, -9
-        return real(self, dt, predict)
+        return real(self, dt, predict, start)
 
     monkeypatch.setattr(DynamicWall, "_newton", newton)
     assert w.rescued == []
     w.step(1e-4, 0.5 * MMHG)
-    assert calls == [True, True, False]
+    # the predictor, the retry with a new Jacobian from the last state, the full Newton from it
+    assert calls == [True, False, False]
     assert w.rescued == [pytest.approx(1e-4)]  # the rescued solve is recorded by its end time
+    assert w.tries == {"first": 0, "retry": 0, "full Newton": 1}
     u, u_ref = w.checkpoint().u, ref.checkpoint().u
     assert np.linalg.norm(u - u_ref) <= 1e-6 * np.linalg.norm(u_ref)
     w.step(1e-4, 0.6 * MMHG)
     assert calls[-1] is True and len(w.reports) == 2 and len(w.rescued) == 1
+    assert w.tries == {"first": 1, "retry": 0, "full Newton": 1}
+
+
+def test_a_solve_that_fails_from_the_predictor_is_retried_from_the_last_state(data, monkeypatch):
+    """A lagged wall whose predictor start fails retries with a new Jacobian from the last state (not
+    the predictor again), and lands where a full-Jacobian wall does."""
+    ref = wall(data)
+    ref.step(1e-4, 0.5 * MMHG)
+    w = wall(data, jacobian="lagged")
+    real, calls = DynamicWall._newton, []
+
+    def newton(self, dt, predict=True, start=None):
+        calls.append(predict)
+        if predict and start is None:
+            return False, 3, 1e7, -9
+        return real(self, dt, predict, start)
+
+    monkeypatch.setattr(DynamicWall, "_newton", newton)
+    w.step(1e-4, 0.5 * MMHG)
+    assert calls == [True, False] and w.tries["retry"] == 1 and w.rescued == []
+    # modified Newton stops at its residual tolerance (atol 1e-10 N) with a last correction of about
+    # 2e-5 of the displacement here (measured: 1.7e-5), full Newton far below it
+    u, u_ref = w.checkpoint().u, ref.checkpoint().u
+    assert np.linalg.norm(u - u_ref) <= 1e-4 * np.linalg.norm(u_ref)
+
+
+def test_a_warm_started_solve_of_the_same_step_needs_fewer_iterations_and_lands_on_the_cold_one(data):
+    """A coupling iteration solves the step again from its start with a slightly different load: from
+    the last solve's solution (``start``) it takes fewer Newton iterations than from the predictor, and
+    ends on the same state (to the Newton tolerance)."""
+    w = wall(data)
+    start = w.checkpoint()
+    w.step(1e-4, 0.5 * MMHG)
+    warm = w.w.x.array.copy()
+    w.restore(start)
+    cold = w.step(1e-4, 0.52 * MMHG)
+    u_cold = w.checkpoint().u
+    w.restore(start)
+    hot = w.step(1e-4, 0.52 * MMHG, start=warm)
+    assert hot.iterations < cold.iterations
+    u_hot = w.checkpoint().u
+    assert np.linalg.norm(u_hot - u_cold) <= 1e-6 * np.linalg.norm(u_cold)
 
 
 def test_close_destroys_the_dynamic_walls_petsc_objects_at_once(data):

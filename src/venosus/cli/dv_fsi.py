@@ -86,7 +86,7 @@ def cmd_fsi(args) -> int:
     from venosus.io.outputs import output_dir
     from venosus.threed.dv_fsi import DVFSI
     from venosus.threed import dv_fsi_run
-    from venosus.threed.wall_static import delta_l
+    from venosus.threed.wall_static import DELTA_L_MM, delta_l
 
     cfg, ends_cal = dv_flow.flow_config(args, 1)  # a truncated FSI summary holds counts, no splined columns
     s = check(args)
@@ -98,7 +98,9 @@ def cmd_fsi(args) -> int:
 
         cfg = replace(cfg, geometry={**initial_geometry(args.initial_geometry, args.case), **cfg.geometry})
         dL = dL or initial_delta_l(args.initial_geometry)  # the wall the initial geometry was unloaded with
-    s["delta_L_mm"] = delta_l(dL)
+    wall_dL = delta_l(dL)
+    if wall_dL != DELTA_L_MM:  # in the settings a checkpoint is checked against (the default: absent, as before)
+        s["delta_L_mm"] = wall_dL
     start = None
     if args.start == "steady":
         from dataclasses import replace
@@ -119,7 +121,7 @@ def cmd_fsi(args) -> int:
     say(f"lumped ends: {dv_flow.dv_calibrate.describe(ends_cal)}")
     criterion = RelativeNorm(s["tolerance"]) | AbsoluteNorm(ABSOLUTE_FLOOR_M)
     model = DVFSI(comm, cfg, algorithm(s), Linear(), Convergence(criterion, max_iterations=s["max_iterations"]),
-                  rho_inf=s["rho_inf"], log=say, delta_l_mm=s["delta_L_mm"])
+                  rho_inf=s["rho_inf"], log=say, delta_l_mm=wall_dL)
     try:
         res = dv_fsi_run.run(model, cfg, pathlib.Path(out), checkpoint_every=s["checkpoint_every"],
                              resume=args.resume, settings=settings, start=start, log=say)

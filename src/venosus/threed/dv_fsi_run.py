@@ -157,7 +157,10 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
               "peak_rss_MiB_per_rank": peak_rss_mib(comm), "solid_jacobians": model.wall.jacobians,
               # wall solves rescued by full Newton (DynamicWall._full_newton), and the times they ended at
               "solid_rescues": len(model.wall.rescued),
-              "solid_rescued_t_s": sorted({round(t, 6) for t in model.wall.rescued})}
+              "solid_rescued_t_s": sorted({round(t, 6) for t in model.wall.rescued}),
+              # how many wall solves ended in the first try (warm start or predictor), the retry with a
+              # new Jacobian from the last state, or the full Newton
+              "solid_tries": dict(model.wall.tries)}
     summary = {"status": "failed" if failure else "ok", "converged": failure is None, "start": _start_name(start),
                "initialisation": init,
                "steps": steps, "steps_requested": sched.n_total, "dofs": dofs, "timing": timing,

@@ -225,6 +225,7 @@ class SolidSolver:
         self._P = fem.Function(wall.Q)
         self._start = None
         self._t = None
+        self._warm = None
         self.newton_iterations: list[int] = []
 
     def initialise(self) -> None:
@@ -237,6 +238,7 @@ class SolidSolver:
         self._t = float(t)
         self._start = self.wall.checkpoint()
         self.newton_iterations = []
+        self._warm = None  # the mixed solution of the step's last solve: the next one starts from it
 
     def rest_at(self, t: float) -> None:
         """Continue in time from the current wall at ``t`` (after a quasi-static start: in equilibrium,
@@ -249,7 +251,8 @@ class SolidSolver:
         self.wall.restore(self._start)
         self._P.x.array[:] = 0.0
         self.nodes_p.scatter(y["pressure"], self._P.x.array)
-        report = self.wall.step(self._t - self.wall.t, self._P)
+        report = self.wall.step(self._t - self.wall.t, self._P, start=self._warm)
+        self._warm = self.wall.w.x.array.copy()
         self.newton_iterations.append(report.iterations)
         return self.output()
 
@@ -261,6 +264,7 @@ class SolidSolver:
 
     def restore_checkpoint(self, state) -> None:
         self.wall.restore(state)
+        self._warm = None
 
     def finalise(self) -> None:
         """Nothing to release."""

@@ -125,6 +125,12 @@ class AlphaWall:
     refresh_after = 8
     lagged = False
 
+    def _init_counters(self) -> None:
+        """The solves' record (this process): ``rescued``, the end times of those :meth:`_full_newton`
+        took; ``tries``, how many ended in each try."""
+        self.rescued: list[float] = []
+        self.tries = {"first": 0, "retry": 0, "full Newton": 0}
+
     def _refresh_jacobian(self) -> None:
         """Make the Jacobian (and its LU) anew at the next Newton iteration, then keep it again."""
         from petsc4py import PETSc
@@ -138,10 +144,14 @@ class AlphaWall:
             opts.delValue(prefix + k)
         self.jacobians += 1
 
-    def _newton(self, dt: float, predict: bool = True) -> tuple[bool, int, float, int]:
-        # predictor: u_{n+1} = u_n + dt v_n + dt^2 / 2 a_n (or the last state)
-        self.w.x.array[self._umap] = (self.u_n.x.array + dt * self.v_n.x.array
-                                      + 0.5 * dt ** 2 * self.a_n.x.array) if predict else self.u_n.x.array
+    def _newton(self, dt: float, predict: bool = True, start: np.ndarray | None = None) -> tuple[bool, int, float, int]:
+        # the start: ``start`` (the mixed solution of an earlier solve of this step), else the
+        # predictor u_{n+1} = u_n + dt v_n + dt^2 / 2 a_n, else the last state
+        if start is not None:
+            self.w.x.array[:] = start
+        else:
+            self.w.x.array[self._umap] = (self.u_n.x.array + dt * self.v_n.x.array
+                                          + 0.5 * dt ** 2 * self.a_n.x.array) if predict else self.u_n.x.array
         snes = self.problem.solver
         self.problem.solve()
         reason, its = snes.getConvergedReason(), int(snes.getIterationNumber())
@@ -176,28 +186,36 @@ class AlphaWall:
                 opts.delValue(prefix + k)
             self.jacobians += 1
 
-    def step(self, dt: float, pressure) -> StepReport:
+    def step(self, dt: float, pressure, start: np.ndarray | None = None) -> StepReport:
         """Advance by ``dt`` (s) with the lumen pressure ``pressure`` at the end of the step (Pa: a
-        number, the owned P1 values, or a DOLFINx Function); one Newton solve (SNES; a lagged wall
-        retries once with a new Jacobian; then :meth:`_full_newton`). Raises :class:`ConvergenceError` (state unchanged) when SNES
-        does not converge."""
+        number, the owned P1 values, or a DOLFINx Function); one Newton solve (SNES) from ``start``
+        (the mixed solution ``w`` of an earlier solve of this step, as a coupling iteration has: a warm
+        start) or else from the predictor. A lagged wall retries a failed solve once with a new Jacobian
+        from the last state; then :meth:`_full_newton`. Raises :class:`ConvergenceError` (state
+        unchanged) when SNES does not converge. ``tries`` counts the solves that ended in each try."""
         if not (np.isfinite(dt) and dt > 0):
             raise InputError(f"{self.label}: time step must be positive, not {dt}")
         saved = self.checkpoint()
         self._set_load(pressure)
         self._dt.value = float(dt)
-        ok, its, res, reason = self._newton(dt)
+        ok, its, res, reason = self._newton(dt, start=start)
+        tried = "first"
         if not ok and self.lagged:
             self.restore(saved)
             self._set_load(pressure)
             self._refresh_jacobian()
-            ok, its2, res, reason = self._newton(dt)
+            # from the last state: a start that failed with the kept Jacobian may fail with a new one
+            # too (measured in dv fsi case 3 from the unloaded geometry: the predictor's retries went on
+            # to the full Newton in every other step)
+            ok, its2, res, reason = self._newton(dt, predict=False)
             its += its2
+            tried = "retry"
         if not ok:
             self.restore(saved)
             self._set_load(pressure)
             ok, its2, res, reason = self._full_newton(dt)
             its += its2
+            tried = "full Newton"
             if ok:
                 self.rescued.append(self.t + float(dt))
         if not ok:
@@ -205,6 +223,7 @@ class AlphaWall:
             raise ConvergenceError(
                 f"{self.label}: Newton failed in the step t = {self.t:.6g} -> {self.t + dt:.6g} s "
                 f"(SNES reason {reason}, {its} iterations, residual {res:.3g})", iterations=its, residual=res)
+        self.tries[tried] += 1
         if self.lagged and its > self.refresh_after:
             self._refresh_jacobian()
         u1 = self.w.x.array[self._umap]
@@ -294,7 +313,7 @@ class DynamicWall(AlphaWall):
         if jacobian not in JACOBIANS:
             raise InputError(f"dynamic wall: jacobian {jacobian!r}, expected one of {', '.join(JACOBIANS)}")
         self.lagged, self.jacobians = jacobian == "lagged", 0
-        self.rescued: list[float] = []  # end times of the solves that needed _full_newton (this process)
+        self._init_counters()
         self.static, self.mesh, self.config = static, static.mesh, static.config
         self.density, self.rho_inf = float(density), float(rho_inf)
         am, af, gamma, beta = alpha_parameters(self.rho_inf)

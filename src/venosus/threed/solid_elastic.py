@@ -90,6 +90,7 @@ class ElasticWall(AlphaWall):
         self.t = 0.0
         self.reports: list[StepReport] = []
         self.lagged, self.jacobians = True, 0  # modified Newton (LAGGED below)
+        self._init_counters()
         fdim = mesh.topology.dim - 1
         mesh.topology.create_connectivity(fdim, mesh.topology.dim)
         clamped_facets = np.concatenate([facet_tags.find(int(t)) for t in np.atleast_1d(clamped)])

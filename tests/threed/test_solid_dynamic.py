@@ -169,11 +169,10 @@ def test_newton_failure_raises_and_leaves_the_state(data):
     w.step(1e-4, 0.5 * MMHG)  # and it goes on
 
 
-def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(data, monkeypatch):
-    """A lagged wall whose Newton fails from the predictor, with the lagged Jacobian and with a new one
-    (a stand-in for dv fsi's step 5 from the unloaded geometry), takes the step by full Newton with a
-    backtracking line search from the last state: the same state as a full-Jacobian wall's step (to the
-    Newton tolerance), and the next step goes the lagged way again."""
+def _failing_lagged_wall(data, monkeypatch, fails):
+    """A full-Jacobian wall stepped once to 0.5 mmHg (the reference), and a lagged wall whose Newton
+    solves report a divergence (residual 1e7) where ``fails(calls, predict, start)`` says so; ``calls``
+    lists the ``predict`` flag of each solve."""
     ref = wall(data)
     ref.step(1e-4, 0.5 * MMHG)
     w = wall(data, jacobian="lagged")
@@ -181,11 +180,20 @@ def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(
 
     def newton(self, dt, predict=True, start=None):
         calls.append(predict)
-        if len(calls) <= 2:
+        if fails(calls, predict, start):
             return False, 3, 1e7, -9
         return real(self, dt, predict, start)
 
     monkeypatch.setattr(DynamicWall, "_newton", newton)
+    return ref, w, calls
+
+
+def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(data, monkeypatch):
+    """A lagged wall whose Newton fails from the predictor, with the lagged Jacobian and with a new one
+    (a stand-in for dv fsi's step 5 from the unloaded geometry), takes the step by full Newton with a
+    backtracking line search from the last state: the same state as a full-Jacobian wall's step (to the
+    Newton tolerance), and the next step goes the lagged way again."""
+    ref, w, calls = _failing_lagged_wall(data, monkeypatch, lambda calls, predict, start: len(calls) <= 2)
     assert w.rescued == []
     w.step(1e-4, 0.5 * MMHG)
     # the predictor, the retry with a new Jacobian from the last state, the full Newton from it
@@ -202,18 +210,7 @@ def test_a_step_whose_newton_fails_from_the_predictor_is_rescued_by_full_newton(
 def test_a_solve_that_fails_from_the_predictor_is_retried_from_the_last_state(data, monkeypatch):
     """A lagged wall whose predictor start fails retries with a new Jacobian from the last state (not
     the predictor again), and lands where a full-Jacobian wall does."""
-    ref = wall(data)
-    ref.step(1e-4, 0.5 * MMHG)
-    w = wall(data, jacobian="lagged")
-    real, calls = DynamicWall._newton, []
-
-    def newton(self, dt, predict=True, start=None):
-        calls.append(predict)
-        if predict and start is None:
-            return False, 3, 1e7, -9
-        return real(self, dt, predict, start)
-
-    monkeypatch.setattr(DynamicWall, "_newton", newton)
+    ref, w, calls = _failing_lagged_wall(data, monkeypatch, lambda calls, predict, start: predict and start is None)
     w.step(1e-4, 0.5 * MMHG)
     assert calls == [True, False] and w.tries["retry"] == 1 and w.rescued == []
     # modified Newton stops at its residual tolerance (atol 1e-10 N) with a last correction of about

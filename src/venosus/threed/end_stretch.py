@@ -7,7 +7,7 @@ tests on the solid model for reference case 2, so that after pressurization of t
 bifurcation, the position of the insertion point of the DV onto the LPV/IUV (i.e. at the D_DV_isth)
 is approximately the same as in initial geometry". Its values (IUV 1.6, DV 1.6, LPV 0.6 mm) belong to
 its own initial geometry, which is lost (Fig. 8.2); on the unloaded geometry of ``dv unload`` they let
-the insertion point move by about 1.5 mm (docs/coupling.md).
+the insertion point move by 2.7 mm (measured: docs/coupling.md).
 
 :func:`calibrate` makes that a named step. The residual is the insertion point's displacement ``r``
 (mm, three components): the mean displacement of the isthmus section ``DVin_0``'s ring of lumen nodes

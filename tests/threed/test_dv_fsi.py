@@ -268,7 +268,8 @@ def test_a_quasi_static_start_runs_before_the_steps_and_is_reported(tmp_path, mo
 def test_the_quasi_static_starts_state_is_checkpointed_and_a_resume_reports_it(tmp_path, monkeypatch):
     """The start took the longest (30 min for the unloaded bifurcation): its state is written to
     checkpoint/ before the first step, so a run that fails at step 3 (no other checkpoint: every 10
-    steps) resumes from it, runs all six steps and reports the start's initialisation."""
+    steps) resumes from it, runs all six steps and reports the start's initialisation and the wall solves
+    of both processes."""
     import json
 
     from venosus.coupling.quasi_static import QuasiStatic
@@ -288,3 +289,7 @@ def test_the_quasi_static_starts_state_is_checkpointed_and_a_resume_reports_it(t
     assert any("resumed after step 0" in m for m in told)
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["status"] == "ok" and s["steps"] == 6 and s["initialisation"]["iterations"] == 9
+    # the wall's record counts both processes: each stand-in wall reports 2 first tries and one rescue
+    # by full Newton ending at 10 ms, so the resumed run's summary has 4 and 2, at the one time
+    assert s["timing"]["solid_tries"] == {"first": 4, "retry": 0, "full Newton": 2}
+    assert s["timing"]["solid_rescues"] == 2 and s["timing"]["solid_rescued_t_s"] == [0.01]

@@ -69,6 +69,17 @@ class _Rows:
                 csv.writer(fh).writerow([f"{columns[k][-1]:.9g}" for k in self.keys])
 
 
+def _record(prior: dict, timers: dict, wall) -> dict:
+    """The solves' record of the whole run: the times of the fluid and wall solves and the wall's rescues
+    and tries of the processes before a resume (``prior``, from the checkpoint) plus this process's."""
+    tries = dict(wall.tries)
+    for k, v in prior.get("tries", {}).items():
+        tries[k] = tries.get(k, 0) + v
+    return {"fluid_s": prior.get("fluid_s", 0.0) + timers["fluid"],
+            "solid_s": prior.get("solid_s", 0.0) + timers["solid"],
+            "rescued": [*prior.get("rescued", []), *wall.rescued], "tries": tries}
+
+
 def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = False, settings: dict | None = None,
         start=None, log=print) -> dict:
     """Run ``model`` (a DVFSI of ``cfg``) into ``out``; the summary (see the module docstring). ``start``:
@@ -88,11 +99,13 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
     extra = (*COUPLING_COLUMNS, *(f"D_{k}_mm" for k in model.diameters))
     hist = History(FACES, model.samplers, profile_sections=DV_SECTIONS, extra=extra)
     settings = dict(settings or {})
+    prior, timers = {}, {"fluid": 0.0, "solid": 0.0}
     if resume:
         saved = checkpoint.read(out, comm, settings)
         run_.restore_checkpoint(saved["coupled"])
         hist.columns, hist.profiles = saved["columns"], saved["profiles"]
         init = saved.get("initialisation")
+        prior = saved.get("record", {})  # the solves' times and counts before the checkpoint
         if run_.n >= sched.n_ramp:
             ends_mod.release(model.ends)
         say(f"resumed after step {run_.n} (t = {run_.time:.3f} s) from {out / 'checkpoint'}")
@@ -111,13 +124,13 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         run_.initialise(solvers=start is None)
         if checkpoint_every and init is not None:  # the start's state, which took the longest (--resume)
             checkpoint.write(out, comm, settings, {"coupled": run_.save_checkpoint(), "columns": hist.columns,
-                                                   "profiles": hist.profiles, "initialisation": init})
+                                                   "profiles": hist.profiles, "initialisation": init,
+                                                   "record": _record(prior, timers, model.wall)})
     rows = _Rows(out / "history.csv", hist.columns, root)
     dofs = model.dofs
     say(f"dv fsi case {cfg.case} grid {cfg.grid}: fluid {dofs['fluid']} dofs, wall {dofs['solid']} dofs, interface "
         f"{dofs['interface_displacement_nodes']} nodes; {sched.n_ramp} ramp + {cfg.cycles} x {sched.n_cycle} steps "
         f"of {cfg.dt * 1e3:g} ms on {comm.size} rank(s); set-up {model.t_setup:.0f} s")
-    timers = {"fluid": 0.0, "solid": 0.0}
     time_solves({"fluid": model.fluid, "solid": model.solid}, timers)
     t_start, failure = time.perf_counter(), None
     while run_.n < sched.n_total:
@@ -142,25 +155,27 @@ def run(model, cfg, out: Path, *, checkpoint_every: int = 10, resume: bool = Fal
         rows.append(hist.columns)
         if checkpoint_every and run_.n % checkpoint_every == 0:
             checkpoint.write(out, comm, settings, {"coupled": run_.save_checkpoint(), "columns": hist.columns,
-                                                   "profiles": hist.profiles, "initialisation": init})
+                                                   "profiles": hist.profiles, "initialisation": init,
+                                                   "record": _record(prior, timers, model.wall)})
         if root and (n % 5 == 0 or run_.n == sched.n_total):
             its = hist["coupling_iterations"]
             say(f"{hist.progress(n, sched.n_total, model.ns)}; coupling {rec.iterations} it (mean "
                 f"{np.mean(its):.2f}), D_DVin_0 {col['D_DVin_0_mm']:.4f} mm, {time.perf_counter() - t_start:.0f} s")
     wall_s = time.perf_counter() - t_start
     steps = len(hist["t_s"])
+    rec_ = _record(prior, timers, model.wall)
     its = np.asarray(hist["coupling_iterations"], float)
     timing = {"setup_s": model.t_setup, "run_s": wall_s, "steps": steps, "ranks": comm.size,
               "s_per_step": {"total": float(np.mean(hist["step_s"])) if steps else None,
-                             "fluid": timers["fluid"] / max(steps, 1), "solid": timers["solid"] / max(steps, 1)},
+                             "fluid": rec_["fluid_s"] / max(steps, 1), "solid": rec_["solid_s"] / max(steps, 1)},
               "s_per_coupling_iteration": float(np.sum(hist["step_s"]) / max(its.sum(), 1)),
               "peak_rss_MiB_per_rank": peak_rss_mib(comm), "solid_jacobians": model.wall.jacobians,
               # wall solves rescued by full Newton (DynamicWall._full_newton), and the times they ended at
-              "solid_rescues": len(model.wall.rescued),
-              "solid_rescued_t_s": sorted({round(t, 6) for t in model.wall.rescued}),
+              "solid_rescues": len(rec_["rescued"]),
+              "solid_rescued_t_s": sorted({round(t, 6) for t in rec_["rescued"]}),
               # how many wall solves ended in the first try (warm start or predictor), the retry with a
               # new Jacobian from the last state, or the full Newton
-              "solid_tries": dict(model.wall.tries)}
+              "solid_tries": rec_["tries"]}
     summary = {"status": "failed" if failure else "ok", "converged": failure is None, "start": _start_name(start),
                "initialisation": init,
                "steps": steps, "steps_requested": sched.n_total, "dofs": dofs, "timing": timing,

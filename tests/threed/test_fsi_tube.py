@@ -22,7 +22,7 @@ from venosus.coupling import (IQNILS, AbsoluteNorm, Aitken, Convergence, LeastSq
                               RelativeNorm)
 from venosus.errors import InputError  # noqa: E402
 from venosus.threed.fsi_interface import InterfaceNodes, match  # noqa: E402
-from venosus.threed.fsi_run import TubeFSI, TubeNumerics, front_speed, front_time  # noqa: E402
+from venosus.threed.fsi_run import TubeFSI, TubeNumerics  # noqa: E402
 from venosus.threed.fsi_tube import FLUID_TAGS, SOLID_TAGS, TubeBenchmark, tube_meshes  # noqa: E402
 from venosus.threed.solid_elastic import ElasticWall  # noqa: E402
 
@@ -80,16 +80,6 @@ def test_nonconforming_interface_is_refused(short_meshes):
         match(a, outer)
     with pytest.raises(InputError, match="not an interface node"):
         a.locate(np.array([[SHORT.radius + 1e-4, 0.0, 0.0]]))
-
-
-def test_front_time_closed_form():
-    t = np.linspace(0.0, 10e-3, 101)
-    # a ramp from t = 2 ms at 1e5 Pa/s capped at 300 Pa: half of the maximum (150 Pa) at t = 3.5 ms
-    p = np.clip((t - 2e-3) * 1e5, 0.0, 300.0)
-    assert front_time(t, p) == pytest.approx(3.5e-3, rel=1e-12)
-    q = np.clip((t - 6e-3) * 1e5, 0.0, 300.0)  # the same front 4 ms later, 20 mm further: 5 m/s
-    assert front_speed(t, p, q, 0.02)["c"] == pytest.approx(5.0, rel=1e-9)
-    assert front_time(t, np.zeros_like(t)) is None
 
 
 @pytest.fixture(scope="module")

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from venosus.cli.dv_common import int_in
+from venosus.coupling.pulse import peak_speed
 from venosus.io.schema import check_number
 
 #: the choices of ``--coupling`` (the algorithms' ``name``)
@@ -193,7 +194,7 @@ def cmd_tube1d(args) -> int:
     hist = np.array(rows, dtype=float).reshape(-1, len(columns()))
     col = {k: i for i, k in enumerate(columns())}
     p_first, p_last = hist[:, col["p_quarter_mmHg"]], hist[:, col["p_three_quarters_mmHg"]]
-    speed = wave_speed(hist[:, 0], p_first, p_last, z_probe[2] - z_probe[0], s["dt"],
+    speed = peak_speed(hist[:, 0], p_first, p_last, z_probe[2] - z_probe[0], s["dt"],
                        PEAK_FLOOR * s["amplitude_mmHg"])
     its = hist[:, col["coupling_iterations"]]
     summary = {
@@ -258,32 +259,6 @@ def describe(s: dict) -> str:
     if s["coupling"] == "aitken":
         return f"Aitken (omega_initial = {s['omega']:g})"
     return f"Gauss-Seidel (omega = {s['omega']:g})"
-
-
-# -- measurement -------------------------------------------------------------------------------------
-def peak_time(t: np.ndarray, p: np.ndarray, floor: float) -> float | None:
-    """The time of the largest sample of ``p``, refined by the vertex of the parabola through it and its
-    neighbours; None unless the peak has passed: the largest sample is neither the first nor the last, is
-    at least ``floor`` (not the round-off ahead of the pulse), and ``p`` has fallen below half of it since."""
-    if p.size < 3:
-        return None
-    i = int(np.argmax(p))
-    if i == 0 or i == p.size - 1 or not p[i] >= floor or not np.min(p[i:]) <= 0.5 * p[i]:
-        return None
-    a, b, c = p[i - 1], p[i], p[i + 1]
-    den = a - 2.0 * b + c
-    shift = 0.0 if den == 0.0 else 0.5 * (a - c) / den
-    return float(t[i] + shift * 0.5 * (t[i + 1] - t[i - 1]))
-
-
-def wave_speed(t: np.ndarray, p1: np.ndarray, p2: np.ndarray, distance: float, dt: float, floor: float) -> dict:
-    """The speed of the pulse's peak from ``p1`` to ``p2`` (``distance`` m apart; a peak counts from
-    ``floor`` up, see :func:`peak_time`): ``{"c", "t1", "t2"}`` (None where not measurable)."""
-    t1, t2 = peak_time(t, p1, floor), peak_time(t, p2, floor)
-    c = None
-    if t1 is not None and t2 is not None and t2 - t1 > 0.5 * dt:
-        c = distance / (t2 - t1)
-    return {"c": c, "t1": t1, "t2": t2}
 
 
 # -- the figure --------------------------------------------------------------------------------------

@@ -95,11 +95,12 @@ def cmd_tube(args) -> int:
     from mpi4py import MPI
 
     from venosus.coupling import AbsoluteNorm, Convergence, Linear, RelativeNorm
+    from venosus.coupling.pulse import front_speed
     from venosus.errors import ComputationError
     from venosus.io import checkpoint
     from venosus.io.outputs import output_dir, written
     from venosus.io.results import write_json
-    from venosus.threed.fsi_run import PROBES, TubeFSI, TubeNumerics, front_speed
+    from venosus.threed.fsi_run import PROBES, TubeFSI, TubeNumerics
     from venosus.threed.fsi_solvers import time_solves
     from venosus.threed.fsi_tube import TubeBenchmark
     from venosus.units import MMHG

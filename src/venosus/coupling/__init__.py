@@ -15,7 +15,9 @@ The components, each in its own module, named as the algorithms name them (after
   :class:`Convergence` (the iteration cap: raise or warn), :class:`StepRecord`;
 * :mod:`~venosus.coupling.coupled`: :class:`CoupledSolver`, the time loop, with checkpoints;
 * :mod:`~venosus.coupling.tube1d`: the 1D flexible tube (:class:`TubeFlow`, :class:`TubeWall`), the
-  test case of coupling codes.
+  test case of coupling codes;
+* :mod:`~venosus.coupling.pulse`: the pressure pulse's arrival at two probes and its speed, the
+  benchmarks' measurement against Moens-Korteweg.
 
 Only numpy and scipy: the 3D fluid and solid on DOLFINx will implement :class:`Solver`. See
 docs/coupling.md.

@@ -12,9 +12,9 @@ Measures (every rank computes them from the replicated interface vectors):
 
 * probe pressure: the mean of the interface pressure (P1 nodes) with ``|z - z_probe| <= h / 2``;
 * probe displacement: the mean radial displacement ``u . e_r`` of the interface P2 nodes there;
-* wave speed (:func:`front_speed`): the distance between the first and the last probe over the time
-  between the passages of the pulse's front, each the first time the probe's pressure reaches half
-  of its own maximum (linear interpolation between steps).
+* wave speed (:func:`venosus.coupling.pulse.front_speed`): the distance between the first and the
+  last probe over the time between the passages of the pulse's front, each the first time the probe's
+  pressure reaches half of its own maximum (linear interpolation between steps).
 """
 
 from __future__ import annotations
@@ -125,24 +125,3 @@ class TubeFSI:
         out = {f"p_{k}": float(p[m].mean()) for k, m in self._mask_p.items()}
         out |= {f"dr_{k}": float(radial[m].mean()) for k, m in self._mask_u.items()}
         return out
-
-
-def front_time(t: np.ndarray, p: np.ndarray) -> float | None:
-    """The first time ``p`` reaches half of its maximum (s), interpolated linearly between samples;
-    None when the maximum is not positive or is reached at the first sample."""
-    t, p = np.asarray(t, float), np.asarray(p, float)
-    if p.size < 2 or not p.max() > 0:
-        return None
-    half = 0.5 * p.max()
-    i = int(np.argmax(p >= half))
-    if i == 0:
-        return None
-    return float(t[i - 1] + (half - p[i - 1]) * (t[i] - t[i - 1]) / (p[i] - p[i - 1]))
-
-
-def front_speed(t, p_first, p_last, distance: float) -> dict:
-    """``{"c": m/s or None, "t1", "t2"}``: ``distance / (t2 - t1)`` of the front passages
-    (:func:`front_time`) at the first and the last probe."""
-    t1, t2 = front_time(t, p_first), front_time(t, p_last)
-    c = distance / (t2 - t1) if t1 is not None and t2 is not None and t2 > t1 else None
-    return {"c": c, "t1": t1, "t2": t2}

@@ -16,7 +16,7 @@ pytest.importorskip("gmsh")
 import venosus.threed  # noqa: E402,F401
 from venosus.errors import ConvergenceError  # noqa: E402
 from venosus.threed.solid import WallMaterial  # noqa: E402
-from venosus.threed.solid_dynamic import DynamicWall, alpha_parameters  # noqa: E402
+from venosus.threed.solid_dynamic import DynamicWall  # noqa: E402
 from venosus.threed.solid_tube import tube_mesh, tube_solid  # noqa: E402
 from venosus.units import MMHG  # noqa: E402
 from venosus.wall.materials import IsoExp  # noqa: E402
@@ -71,12 +71,6 @@ def free_energy(data, rho_inf, steps=30):
         w.step(dt, 0.0)
         E.append(w.energy())
     return np.asarray(E) / E[0] - 1, w
-
-
-def test_generalised_alpha_parameters():
-    assert alpha_parameters(1.0) == (0.5, 0.5, 0.5, 0.25)
-    am, af, g, b = alpha_parameters(0.0)
-    assert (am, af, g, b) == (-1.0, 0.0, 1.5, 1.0)
 
 
 def test_energy_is_conserved_with_rho_inf_1(data):

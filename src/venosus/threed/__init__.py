@@ -14,7 +14,8 @@ only inside the functions that need them.
 - :mod:`venosus.threed.pipe`, :mod:`venosus.threed.cfd`: verification tubes and the bifurcation run
 - :mod:`venosus.threed.solid`, :mod:`venosus.threed.solid_tube`: the static hyperelastic wall solid
   (Eq. 8.12, Table 8.2) and its straight-tube check; :mod:`venosus.threed.solid_dynamic`: the same wall
-  with inertia (generalised-alpha), for FSI
+  with inertia, for FSI, on :mod:`venosus.threed.solid_alpha` (the generalised-alpha method and the
+  walls' shared time step)
 - :mod:`venosus.threed.mesh_motion`: ALE mesh motion by harmonic extension, with the grid velocity,
   sliding end faces and a cell-quality check
 - partitioned FSI (with :mod:`venosus.coupling`): :mod:`venosus.threed.fsi_tube` (the 3D flexible-tube

@@ -16,7 +16,7 @@ rank in the canonical node order of :mod:`venosus.threed.fsi_interface`:
   every flow iteration with the current face area ``A**`` and mean pressure ``P*``, their states
   advanced once per time step with the converged flow, as in the Appendix / Fig. 8.6);
 * :class:`SolidSolver` (``D = S(tau)``): takes the pressure as the follower load of the lumen surface
-  of a generalised-alpha wall (:class:`~venosus.threed.solid_dynamic.AlphaWall`: the elastic tube wall
+  of a generalised-alpha wall (:class:`~venosus.threed.solid_alpha.AlphaWall`: the elastic tube wall
   or the Eq. 8.12 wall) and gives its interface displacement.
 
 Each ``solve`` starts from the state at the beginning of the step (the protocol's rule): the fluid
@@ -38,7 +38,7 @@ from venosus.threed.fsi_interface import InterfaceNodes
 if TYPE_CHECKING:  # the DOLFINx classes, for the annotations only (no import at run time)
     from venosus.threed.fluid import NavierStokes
     from venosus.threed.mesh_motion import MeshMotion
-    from venosus.threed.solid_dynamic import AlphaWall
+    from venosus.threed.solid_alpha import AlphaWall
 
 #: the NavierStokes attributes a fluid checkpoint copies (arrays and numbers)
 _NS_ARRAYS = ("u_n", "u_k", "p_k", "w_h")
@@ -213,7 +213,7 @@ class SolidSolver:
     """A generalised-alpha wall as a coupling :class:`~venosus.coupling.solver.Solver`.
 
     Args:
-        wall: an :class:`~venosus.threed.solid_dynamic.AlphaWall` (``ElasticWall``, ``DynamicWall``).
+        wall: an :class:`~venosus.threed.solid_alpha.AlphaWall` (``ElasticWall``, ``DynamicWall``).
         nodes_u: the interface's displacement nodes on ``wall.V``.
         nodes_p: the interface's pressure nodes on ``wall.Q``.
     """

@@ -15,7 +15,7 @@ elastic wall (``E``, ``nu``). Two materials (``material=``):
 with ``lambda = E nu / ((1 + nu)(1 - 2 nu))`` and ``mu = E / (2 (1 + nu))``. Displacement-only P2
 elements (``nu = 0.3`` is far from incompressible); the end faces are clamped (``u = 0``, a Dirichlet
 condition). Time stepping, checkpoints and measurements are those of
-:class:`venosus.threed.solid_dynamic.AlphaWall` (generalised-alpha).
+:class:`venosus.threed.solid_alpha.AlphaWall` (generalised-alpha).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import numpy as np
 
 from venosus.errors import InputError
 from venosus.threed.solid import LAGGED, SolidConfig, follower_load, newton_options
-from venosus.threed.solid_dynamic import AlphaWall, StepReport, alpha_parameters, new_acceleration
+from venosus.threed.solid_alpha import AlphaWall, StepReport, alpha_parameters, new_acceleration
 
 
 def lame(E: float, nu: float) -> tuple[float, float]:
